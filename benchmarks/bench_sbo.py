@@ -4,6 +4,8 @@ Problems: ZDT1 and ZDT2 (10 variables), DTLZ2 (3 objectives, 6 variables) and th
 C2DTLZ2 (2 objectives, 6 variables). Figure: hypervolume of the verified front (every point a
 true evaluation, non-dominated among all of them), divided by the hypervolume of the true front,
 reference point 1.1 on every objective, after 100 and 200 true evaluations. Same seeds, same run.
+The study is given that reference point (``ref_point``), as BoTorch's qLogNEHVI, which needs one,
+was; ``--no-ref`` adds a run without it (the study then sets its own box, see DynamicStudy).
 
 Run:  .venv/bin/python benchmarks/bench_sbo.py [--seeds 0 1 2] [--problems zdt1 zdt2 dtlz2 c2dtlz2]
 Writes benchmarks/results/sbo.json.
@@ -72,9 +74,11 @@ def front_hv(values, p, n, hv_true):
     return hypervolume(F[ok], np.full(p.n_obj, 1.1)) / hv_true
 
 
-def run_sbo(p, hv_true, seed, budget, **study_kw):
+def run_sbo(p, hv_true, seed, budget, use_ref=True, **study_kw):
     objectives, constraints = names(p)
     t = time.perf_counter()
+    if use_ref:
+        study_kw.setdefault("ref_point", [1.1] * p.n_obj)
     study = DynamicStudy(as_function(p), (p.xl, p.xu), objectives, constraints, budget=budget,
                          vectorized=True, seed=seed, **study_kw)
     res = study.run()
@@ -108,20 +112,23 @@ def main(argv=None):
     ap.add_argument("--set", nargs="*", default=[], metavar="KEY=VALUE",
                     help="DynamicStudy settings to try, e.g. --set n_exploit=10 kappa=1.0")
     ap.add_argument("--sbo-only", action="store_true", help="skip the NSGA-II baseline")
+    ap.add_argument("--no-ref", action="store_true", help="also run the study without the reference point")
     args = ap.parse_args(argv)
     study_kw = {k: json.loads(v) for k, v in (item.split("=", 1) for item in args.set)}
     rows, summary = [], {}
     for name in args.problems:
         p, hv_true = make_problem(name)
         for seed in args.seeds:
-            methods = (("sbo", run_sbo),) if args.sbo_only else (("sbo", run_sbo), ("nsga2", run_nsga2))
+            methods = [("sbo", run_sbo)] + ([] if args.sbo_only else [("nsga2", run_nsga2)])
+            if args.no_ref:
+                methods.append(("sbo_noref", lambda *a, **k: run_sbo(*a, use_ref=False, **k)))
             for method, fn in methods:
-                r = fn(p, hv_true, seed, args.budget, **study_kw)
+                r = fn(p, hv_true, seed, args.budget, **dict(study_kw))
                 r.update(problem=name, seed=seed, method=method)
                 rows.append(r)
-                print(f"{name:8s} seed {seed} {method:6s} HV@100 {r['hv_100']:.4f}  HV@{args.budget} "
+                print(f"{name:8s} seed {seed} {method:9s} HV@100 {r['hv_100']:.4f}  HV@{args.budget} "
                       f"{r['hv_200']:.4f}  time {r['time_200_s']:.1f} s", flush=True)
-        for method in ("sbo", "nsga2"):
+        for method in ("sbo", "nsga2") + (("sbo_noref",) if args.no_ref else ()):
             sel = [r for r in rows if r["problem"] == name and r["method"] == method]
             if not sel:
                 sel = [{"hv_100": np.nan, "hv_200": np.nan, "time_200_s": np.nan}]
@@ -136,7 +143,7 @@ def main(argv=None):
         s["botorch_qlognehvi_hv_100"] = BOTORCH_100.get(name)
     print("\nproblem   method  HV@100 mean [min, max]     HV@200 mean     time/run (s)")
     for name, s in summary.items():
-        for method in ("sbo", "nsga2"):
+        for method in [k for k in ("sbo", "nsga2", "sbo_noref") if k in s]:
             m = s[method]
             print(f"{name:8s}  {method:6s}  {m['hv_100']['mean']:.4f} [{m['hv_100']['min']:.4f}, "
                   f"{m['hv_100']['max']:.4f}]  {m['hv_200']['mean']:.4f}          {m['time_200_s']['mean']:.1f}")

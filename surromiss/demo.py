@@ -117,7 +117,8 @@ class DemoSettings:
     budget : int or None
         True MDA evaluations of the dynamic study (default ``configuration.optimization.budget``).
     n_init, batch_size : int
-        Initial LHS and infill batch of the dynamic study.
+        Latin hypercube points the dynamic study adds to the DOE it starts from (default 0),
+        and its infill batch.
     models : str or None
         Surrogate families cross-validated (default ``configuration.surrogates.models``).
     cv : int or None
@@ -132,7 +133,7 @@ class DemoSettings:
 
     n_doe: int | None = None
     budget: int | None = None
-    n_init: int = 12
+    n_init: int = 0
     batch_size: int = 8
     models: str | None = None
     cv: int | None = None
@@ -144,11 +145,11 @@ class DemoSettings:
     @classmethod
     def quick(cls, **changes) -> "DemoSettings":
         """The reduced size of the test suite (under two minutes on two cores)."""
-        base = cls(n_doe=10, budget=12, n_init=6, batch_size=3, models="kriging,rsm", cv=3, pop_size=24, n_gen=15)
+        base = cls(n_doe=10, budget=12, n_init=0, batch_size=3, models="kriging,rsm", cv=3, pop_size=24, n_gen=15)
         return replace(base, **changes)
 
     def validate(self):
-        for key, low in (("n_doe", 4), ("budget", 4), ("n_init", 2), ("batch_size", 1), ("cv", 2),
+        for key, low in (("n_doe", 4), ("budget", 4), ("n_init", 0), ("batch_size", 1), ("cv", 2),
                          ("pop_size", 4), ("n_gen", 1), ("workers", 1)):
             v = getattr(self, key)
             if v is None and key in ("n_doe", "budget", "cv"):
@@ -355,11 +356,12 @@ def run_demo(mission=None, out_dir="surromiss-demo", settings: DemoSettings | No
         # 4-5. dynamic study, verified on the true MDA
         t = time.perf_counter()
         budget = settings.budget or int(_cfg(spec, "configuration.optimization.budget", 60))
-        prog.step(f"dynamic NSGA-II study on {study_family or 'GP'} surrogates: {budget} true MDA evaluations, "
-                  f"batches of {settings.batch_size}")
+        prog.step(f"dynamic NSGA-II study on {study_family or 'GP'} surrogates, from the {doe.n_ok} DOE samples: "
+                  f"{budget} more true MDA evaluations, batches of {settings.batch_size}")
         from surromiss.surrogates import make_model
         study = DynamicStudy(function, DesignSpace(tuple(space.names), tuple(space.lower), tuple(space.upper)),
                              objectives, constraints, budget=budget, n_init=min(settings.n_init, budget),
+                             initial=_first_case(doe.sample_set),
                              batch_size=settings.batch_size, runner=runner, as_dict=True,
                              surrogate=make_model(study_family) if study_family else None,
                              pop_size=settings.pop_size, n_gen=settings.n_gen, seed=seed, name="demo")
@@ -402,6 +404,12 @@ def run_demo(mission=None, out_dir="surromiss-demo", settings: DemoSettings | No
         repo.close()
     return DemoResult(report=Path(report), repository=repo.root, study_id=saved["id"], mission_id=mission_info["id"],
                       sample_set_id=doe.set_id, model_id=model_id, timings=timings, missing_disciplines=missing)
+
+
+def _first_case(sample_set):
+    """The DOE samples of the first mission case: the study's function evaluates that case."""
+    df = sample_set.frame(include_failed=True)
+    return df[df["case"] == df["case"].min()] if len(df) and "case" in df.columns else df
 
 
 def _json_bytes(obj) -> bytes:

@@ -34,7 +34,7 @@ def register(subparsers):
     p.add_argument("--budget", type=int, default=None, help="true MDA evaluations (default: the mission's, else 200)")
     p.add_argument("--static", action="store_true", help="static study: one fit, then verification")
     p.add_argument("--n-init", type=int, default=None, help="initial DOE size (dynamic)")
-    p.add_argument("--batch-size", type=int, default=10, help="infill points per iteration (default 10)")
+    p.add_argument("--batch-size", type=int, default=5, help="infill points per iteration (default 5)")
     p.add_argument("--n-verify", type=int, default=10, help="designs verified by a static study (default 10)")
     p.add_argument("--seed", type=int, default=None, help="seed (default: the mission's, else 0)")
     p.add_argument("--maps", action="store_true", help="also write performance maps over pairs of variables")

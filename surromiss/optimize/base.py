@@ -16,6 +16,7 @@ from surromiss.errors import ConfigError
 from surromiss.optimize.evaluation import Archive, ExpensiveFunction
 from surromiss.optimize.indicators import hypervolume, nondominated_mask, reference_directions
 from surromiss.optimize.models import OBJECTIVE_LENGTH_SCALE_MAX, GPModel, MultiOutputModel
+from surromiss.optimize.prior import prior_evaluations
 from surromiss.optimize.problems import SurrogateProblem, SurrogateSet, archive_arrays
 from surromiss.optimize.spec import DesignSpace, ProblemSpec, make_spec
 
@@ -46,12 +47,13 @@ class StudyBase:
     def __init__(self, function, space, objectives, constraints=(), *, budget=200, n_init=None,
                  surrogate=None, classifier=None, runner=None, vectorized=False, as_dict=False,
                  pop_size=100, n_gen=60, ref_point=None, seed=None, repository=None, output_dir=None,
-                 name="study"):
+                 name="study", initial=None):
         self.function, self.space, self.objectives, self.constraints = function, space, objectives, constraints
         self.budget, self.n_init, self.surrogate, self.classifier = budget, n_init, surrogate, classifier
         self.runner, self.vectorized, self.as_dict = runner, vectorized, as_dict
         self.pop_size, self.n_gen, self.ref_point, self.seed = pop_size, n_gen, ref_point, seed
         self.repository, self.output_dir, self.name = repository, output_dir, name
+        self.initial = initial
 
     # ---- set-up -------------------------------------------------------------------------
     def _setup(self):
@@ -61,7 +63,10 @@ class StudyBase:
             self.objectives, self.constraints)
         d = self.space_.n_var
         self.budget_ = _int("budget", self.budget, 2, o)
-        self.n_init_ = _int("n_init", self.n_init if self.n_init is not None else self._default_n_init(d), 2, o)
+        if self.initial is not None:  # prior evaluations replace the study's own first design
+            self.n_init_ = _int("n_init", 0 if self.n_init is None else self.n_init, 0, o)
+        else:
+            self.n_init_ = _int("n_init", self.n_init if self.n_init is not None else self._default_n_init(d), 2, o)
         if self.n_init_ > self.budget_:
             raise ConfigError(f"The 'n_init' parameter of {o} ({self.n_init_}) exceeds the budget ({self.budget_}).")
         self.pop_size_ = _int("pop_size", self.pop_size, 4, o)
@@ -72,6 +77,11 @@ class StudyBase:
         self.fun_ = ExpensiveFunction(self.function, self.space_, vectorized=self.vectorized,
                                       as_dict=self.as_dict, runner=self.runner)
         self.archive_ = Archive(d)
+        self.n_prior_ = 0
+        if self.initial is not None:
+            X0, values0, errors0 = prior_evaluations(self.initial, self.space_, o)
+            self.archive_.add(X0, values0, errors0, "prior", 0, n_obj=self.spec_.n_obj)
+            self.n_prior_ = len(X0)
         rs = None if self.seed is None else int(self.seed)
         self.surrogates_ = SurrogateSet(self.spec_, self.surrogate, self.classifier, random_state=rs)
         if self.surrogate is None:  # default: objectives exploited by their means get bounded length scales
@@ -87,10 +97,14 @@ class StudyBase:
         return None if self.seed is None else int(self.seed) * 1009 + k
 
     # ---- evaluations ----------------------------------------------------------------------
+    def _spent(self):
+        """True evaluations made by this study (prior ones are not counted in the budget)."""
+        return len(self.archive_) - self.n_prior_
+
     def _evaluate(self, U, source, iteration, pred=None):
         """Evaluate unit-cube designs ``U`` on the true function and record them."""
         U = np.atleast_2d(U)
-        room = self.budget_ - len(self.archive_)
+        room = self.budget_ - self._spent()
         if len(U) > room:  # the budget is a hard cap
             U = U[:room]
             pred = None if pred is None else (pred[0][:room], pred[1][:room])
@@ -172,7 +186,8 @@ class StudyBase:
         return hypervolume(F[valid], ref)
 
     def _record(self, iteration, n_new, infill_err=None, **more):
-        rec = {"iteration": int(iteration), "n_true_evals": len(self.archive_), "n_new": int(n_new),
+        rec = {"iteration": int(iteration), "n_true_evals": self._spent(), "n_prior": self.n_prior_,
+               "n_new": int(n_new),
                "n_failed": int(self.archive_.failed().sum()),
                "hypervolume": self._verified_hv(), "elapsed_s": time.perf_counter() - self.t0_}
         if infill_err is not None:

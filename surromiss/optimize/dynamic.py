@@ -21,6 +21,7 @@ from surromiss.optimize.base import StudyBase, _int
 from surromiss.optimize.models import one_thread
 from surromiss.optimize.indicators import (greedy_hvi, min_distance, nondominated_mask, reference_directions,
                                            spread_pick)
+from surromiss.optimize.polish import polish_candidates
 from surromiss.optimize.problems import archive_arrays
 from surromiss.optimize.result import verified_front
 
@@ -43,12 +44,19 @@ class DynamicStudy(StudyBase):
     budget : int, default 200
         True evaluations, never exceeded.
     n_init : int or None
-        Size of the initial Latin hypercube (default ``max(2 d + 2, 10)``).
-    batch_size : int, default 10
-        Infill points per iteration.
+        Size of the initial Latin hypercube (default ``max(2 d + 2, 10)``; 0 with ``initial``).
+    initial : SampleSet, DataFrame, (X, values) or None
+        True evaluations made before the study (e.g. the DOE sample set of the same mission):
+        the study starts from them, and they are not counted in ``budget``
+        (:func:`~surromiss.optimize.prior.prior_evaluations`).
+    batch_size : int, default 5
+        Infill points per iteration (the surrogates are refitted after each batch). DTLZ2,
+        budget 100: 0.872 with 5, 0.860 with 10 (benchmarks/bench_sbo.py).
     n_exploit : int or None
         How many of them are picked by hypervolume improvement of the predicted means (default
-        ``batch_size``: measured best on ZDT1/2, DTLZ2 and C2DTLZ2, see benchmarks/bench_sbo.py).
+        ``max(1, batch_size - 2)``; the others go to reference directions or the lower confidence
+        bound). All 5 of 5 by the means left C2DTLZ2 without the ends of its front on some seeds
+        (0.754, one seed 0.29); 3 of 5 gave 0.985.
     kappa : float, default 2.0
         Lower confidence bound ``mean - kappa * std`` for the other picks, and for all of them
         once the means promise no improvement.
@@ -79,8 +87,15 @@ class DynamicStudy(StudyBase):
     g_kappa : float, default 1.0
         Candidates are searched under optimistic constraints ``mean - g_kappa * std <= 0`` (regions
         whose feasibility is uncertain stay open); the probability of feasibility then weighs them.
+    polish : bool, default True
+        With 2 or more objectives, the surrogate-optimiser's candidates are also polished along
+        their rays towards the surrogate front (:func:`~surromiss.optimize.polish.polish_candidates`)
+        and both versions compete for the infill. DTLZ2, budget 100: 0.872 without, 0.881 with.
     ref_point : array or None
-        Reference point of the history hypervolume (outputs' own sign).
+        Reference point of the hypervolume (outputs' own sign): of the history, and of the box the
+        infill picks improve, as BoTorch's ``ref_point``. Without one the history uses the verified
+        front's nadir plus 10 % of its range, and the infill the worst objectives seen (a box that
+        values the ends of the front highly: on DTLZ2 it draws picks to the front's corners).
     seed : int or None
     repository, output_dir : optional
         Where the result and history are saved.
@@ -90,22 +105,25 @@ class DynamicStudy(StudyBase):
     _owner = "DynamicStudy"
 
     def __init__(self, function, space, objectives, constraints=(), *, budget=200, n_init=None,
-                 batch_size=10, n_exploit=None, kappa=2.0, min_dist=1e-3, tol=None, surrogate=None,
+                 batch_size=5, n_exploit=None, kappa=2.0, min_dist=1e-3, tol=None, surrogate=None,
                  classifier=None, runner=None, vectorized=False, as_dict=False, pop_size=100, n_gen=60,
-                 refine=True, local_sigma=0.0, g_kappa=1.0, n_spread=None, ref_point=None, seed=None,
-                 repository=None, output_dir=None, name="dynamic"):
+                 refine=True, local_sigma=0.0, g_kappa=1.0, n_spread=None, polish=True, ref_point=None, seed=None,
+                 repository=None, output_dir=None, name="dynamic", initial=None):
         super().__init__(function, space, objectives, constraints, budget=budget, n_init=n_init,
                          surrogate=surrogate, classifier=classifier, runner=runner, vectorized=vectorized,
                          as_dict=as_dict, pop_size=pop_size, n_gen=n_gen, ref_point=ref_point, seed=seed,
-                         repository=repository, output_dir=output_dir, name=name)
+                         repository=repository, output_dir=output_dir, name=name, initial=initial)
         self.batch_size, self.n_exploit, self.kappa = batch_size, n_exploit, kappa
         self.min_dist, self.tol, self.refine, self.local_sigma = min_dist, tol, refine, local_sigma
-        self.g_kappa, self.n_spread = g_kappa, n_spread
+        self.g_kappa, self.n_spread, self.polish = g_kappa, n_spread, polish
 
     def _validate(self):
         o = self._owner
         self.batch_size_ = _int("batch_size", self.batch_size, 1, o)
-        self.n_exploit_ = self.batch_size_ if self.n_exploit is None else _int("n_exploit", self.n_exploit, 0, o)
+        if self.n_exploit is None:
+            self.n_exploit_ = max(1, self.batch_size_ - 2)
+        else:
+            self.n_exploit_ = _int("n_exploit", self.n_exploit, 0, o)
         if self.n_spread is None:
             self.n_spread_ = self.batch_size_ // 2 if self.spec_.n_obj >= 3 else 0
         else:
@@ -130,10 +148,10 @@ class DynamicStudy(StudyBase):
         reserve = self._refine_reserve()
         it = 0
         stop_reason = "budget"
-        while len(self.archive_) < self.budget_ - reserve:
+        while self._spent() < self.budget_ - reserve:
             it += 1
             self._fit()
-            q = min(self.batch_size_, self.budget_ - reserve - len(self.archive_))
+            q = min(self.batch_size_, self.budget_ - reserve - self._spent())
             U_new, pred = self._pick_infill(it, q)
             start = len(self.archive_)
             n_new = self._evaluate(U_new, "infill", it, pred=pred)
@@ -168,8 +186,6 @@ class DynamicStudy(StudyBase):
         U_cand = self._nsga_on_surrogates(it, g_kappa=self.g_kappa, nsga3=self.n_spread_ > 0)
         if self.local_sigma:
             U_cand = np.vstack([U_cand, self._local_candidates(it)])
-        p = self.surrogates_.predict(U_cand)
-        mu, sd = p["F"], p["F_std"]
         F, _, valid, _ = archive_arrays(self.spec_, self.archive_)
         if valid.any():
             front = F[valid][nondominated_mask(F[valid])]
@@ -177,11 +193,18 @@ class DynamicStudy(StudyBase):
             front = np.full((1, F.shape[1]), np.inf)
         Fin = F[np.all(np.isfinite(F), axis=1)]
         lo = front.min(axis=0) if np.isfinite(front).all() else Fin.min(axis=0)
-        # the reference is set by everything seen, not by the front alone: a front that covers a
-        # corner of the objective space must still gain by growing towards the other corners
-        # (infeasible samples included: they still tell how wide the objective space is)
+        # without a reference point the box is set by everything seen, not by the front alone: a
+        # front that covers a corner of the objective space must still gain by growing towards the
+        # other corners (infeasible samples included: they tell how wide the objective space is)
         hi = Fin.max(axis=0)
+        if self.ref_point is not None:  # the user's reference point bounds the box the infill improves
+            hi = lo + (self._ref_point() - lo) / 1.1
         span = np.where(hi - lo > 1e-12, hi - lo, np.maximum(np.abs(hi), 1.0))
+        if self.polish and self.spec_.n_obj > 1:
+            U_pol, improved = polish_candidates(self.surrogates_, U_cand, ideal=lo, span=span, g_kappa=self.g_kappa)
+            U_cand = np.vstack([U_cand, U_pol[improved]])
+        p = self.surrogates_.predict(U_cand)
+        mu, sd = p["F"], p["F_std"]
         scale = lambda A: (A - lo) / span  # noqa: E731
         ref = np.full(F.shape[1], 1.1)
         pof = self._pof(p)

@@ -31,7 +31,7 @@ def trust_region_refine(study, iteration, radius=0.1, eta=0.1, min_radius=1e-4):
     """Spend the rest of ``study``'s budget on trust-region SQP steps; return the step records."""
     steps = []
     sur = study.surrogates_
-    while len(study.archive_) < study.budget_:
+    while study._spent() < study.budget_:
         u0, f0 = _best(study)
         if u0 is None or radius < min_radius:
             break

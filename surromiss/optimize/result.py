@@ -138,10 +138,11 @@ def verified_front(spec, space, archive, surrogates, history, ref_point=None, ex
                  "source": source}
     return StudyResult(
         X=archive.X[idx], F=F[idx] * signs, G=G[idx], predicted=predicted, trusted=trusted,
-        history=history, n_evaluations=len(archive), variable_names=space.names,
+        history=history, n_evaluations=sum(src != "prior" for src in archive.source), variable_names=space.names,
         objective_names=tuple(o.name for o in spec.objectives),
         constraint_names=tuple(str(c) for c in spec.numeric_constraints),
-        ref_point=ref_point, extra=extra or {}, archive=archive,
+        ref_point=ref_point, extra=dict(extra or {}, n_prior=sum(src == "prior" for src in archive.source)),
+        archive=archive,
     )
 
 

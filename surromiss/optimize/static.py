@@ -25,17 +25,22 @@ class StaticStudy(StudyBase):
 
     n_verify : int, default 10
         Designs of the predicted front evaluated on the true function (taken from the budget).
+    n_init : int or None
+        Latin hypercube size (default ``budget - n_verify``, or 0 with ``initial``).
+    initial : SampleSet, DataFrame, (X, values) or None
+        Prior true evaluations to fit on, not counted in ``budget``.
     """
 
     _owner = "StaticStudy"
 
     def __init__(self, function, space, objectives, constraints=(), *, budget=100, n_verify=10,
                  surrogate=None, classifier=None, runner=None, vectorized=False, as_dict=False, pop_size=100,
-                 n_gen=100, ref_point=None, seed=None, repository=None, output_dir=None, name="static"):
-        super().__init__(function, space, objectives, constraints, budget=budget, n_init=None,
+                 n_gen=100, ref_point=None, seed=None, repository=None, output_dir=None, name="static",
+                 initial=None, n_init=None):
+        super().__init__(function, space, objectives, constraints, budget=budget, n_init=n_init,
                          surrogate=surrogate, classifier=classifier, runner=runner, vectorized=vectorized,
                          as_dict=as_dict, pop_size=pop_size, n_gen=n_gen, ref_point=ref_point, seed=seed,
-                         repository=repository, output_dir=output_dir, name=name)
+                         repository=repository, output_dir=output_dir, name=name, initial=initial)
         self.n_verify = n_verify
 
     def _default_n_init(self, d):
@@ -63,7 +68,7 @@ class StaticStudy(StudyBase):
         U_front, mu_front = U_cand[pool], mu[pool]
         lo, hi = mu_front.min(axis=0), mu_front.max(axis=0)
         span = np.where(hi > lo, hi - lo, 1.0)
-        q = min(int(self.n_verify), self.budget_ - len(self.archive_))
+        q = min(int(self.n_verify), self.budget_ - self._spent())
         picked = greedy_hvi((mu_front - lo) / span, np.zeros((0, mu.shape[1])), np.full(mu.shape[1], 1.1), q,
                             X_cand=U_front, X_taken=self._U(), min_dist=1e-6)
         if len(picked) < q:
