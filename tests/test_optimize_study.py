@@ -235,13 +235,31 @@ def test_spread_pick_serves_only_uncovered_directions_nearest_first():
     front = np.array([[1.0, 0.0, 0.0]])  # covers the first one
     cand = np.array([[0.9, 0.01, 0.0],  # first direction: covered, never picked
                      [0.0, 0.8, 0.0],  # second direction, nearer than the next
-                     [0.0, 0.9, 0.0],
+                     [0.0, 0.9, -0.05],  # second direction too, a trade-off with the one before
                      [0.0, 0.0, 1.2]])  # third direction
     assert spread_pick(cand, front, W, 5) == [1, 3]  # one per uncovered direction
     assert spread_pick(cand, front, W, 1) == [1]
     assert spread_pick(cand, front, W, 5, weights=np.array([1, 0.1, 1, 1])) == [2, 3]
     # a candidate dominated by the front is never picked
     assert spread_pick(np.array([[1.0, 0.0, 0.1]]), front, W, 1) == []
+    # nor one dominated by another candidate: it is short of the predicted front
+    dominated = np.array([[0.0, 0.8, 0.0], [0.0, 0.9, 0.0]])
+    assert spread_pick(dominated, front, W, 5, weights=np.array([0.01, 1.0])) == [0]  # weights favour 1
+    assert spread_pick(dominated, front, W, 5) == [0]
+
+
+def test_objective_floors_need_several_distinct_designs_at_the_minimum():
+    from surromiss.optimize.indicators import objective_floors
+
+    X = np.array([[0.0, 0.1], [0.0, 0.5], [0.0, 0.9], [0.5, 0.5], [0.0, 0.5]])
+    F = np.column_stack([[0.0, 0.0, 0.0, 0.3, 0.0],  # three distinct designs at 0: a floor
+                         [0.2, 0.1, 0.1, 0.5, 0.1],  # the minimum 0.1 at two distinct designs only
+                         [np.nan, 1.0, 2.0, 3.0, np.nan]])  # NaN rows are ignored
+    floors = objective_floors(F, X)
+    assert floors[0] == 0.0
+    assert floors[1] == -np.inf
+    assert floors[2] == -np.inf
+    assert objective_floors(F, X, k=2)[1] == 0.1
 
 
 def test_three_objective_study_spreads_its_picks_over_reference_directions():

@@ -19,8 +19,8 @@ from scipy.stats import norm
 from surromiss.errors import ConfigError
 from surromiss.optimize.base import StudyBase, _int
 from surromiss.optimize.models import one_thread
-from surromiss.optimize.indicators import (greedy_hvi, min_distance, nondominated_mask, reference_directions,
-                                           spread_pick)
+from surromiss.optimize.indicators import (greedy_hvi, min_distance, nondominated_mask, objective_floors,
+                                           reference_directions, spread_pick)
 from surromiss.optimize.polish import polish_candidates
 from surromiss.optimize.problems import archive_arrays
 from surromiss.optimize.result import verified_front
@@ -205,6 +205,7 @@ class DynamicStudy(StudyBase):
             U_cand = np.vstack([U_cand, U_pol[improved]])
         p = self.surrogates_.predict(U_cand)
         mu, sd = p["F"], p["F_std"]
+        mu = np.maximum(mu, objective_floors(F, self._U()))  # an overshoot below a floor is no gain
         scale = lambda A: (A - lo) / span  # noqa: E731
         ref = np.full(F.shape[1], 1.1)
         pof = self._pof(p)

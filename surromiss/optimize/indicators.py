@@ -146,7 +146,7 @@ def spread_pick(cand_F, front_F, W, q, weights=None, X_cand=None, X_taken=None, 
     covered = np.zeros(len(W), dtype=bool)
     if len(front):
         covered[associate(front, W)[0]] = True
-    alive = w > 1e-3
+    alive = (w > 1e-3) & nondominated_mask(cand_F)  # a dominated candidate is short of the predicted front
     if len(front):  # candidates dominated by a verified point promise nothing
         dom = np.array([np.any(np.all(front <= c, axis=1) & np.any(front < c, axis=1)) for c in cand_F])
         alive &= ~dom
@@ -166,3 +166,34 @@ def spread_pick(cand_F, front_F, W, q, weights=None, X_cand=None, X_taken=None, 
         if X_cand is not None and min_dist > 0:
             alive &= np.linalg.norm(X_cand - X_cand[i], axis=1) > min_dist
     return picked
+
+
+def objective_floors(F, X, k=3):
+    """Per objective: the smallest value seen if at least ``k`` distinct designs attain it, else -inf.
+
+    A minimum attained by several designs is a floor: the function is flat there (DTLZ2's f1 is 0
+    on two faces of the design box). Kriging overshoots below it between the samples, and the
+    hypervolume gain of such a prediction drew picks to the front's corners (9 of 65 infill
+    points on DTLZ2, budget 100), so the studies clip their predictions at the floors.
+
+    Parameters
+    ----------
+    F : (n, m) array
+        Objectives (NaN where not available).
+    X : (n, d) array
+        The designs.
+    k : int, default 3
+    """
+    F = np.asarray(F, dtype=float)
+    X = np.asarray(X, dtype=float)
+    out = np.full(F.shape[1], -np.inf)
+    for j in range(F.shape[1]):
+        ok = np.isfinite(F[:, j])
+        if ok.sum() < k:
+            continue
+        fj = F[ok, j]
+        m = fj.min()
+        at = X[ok][fj <= m + 1e-9 * max(np.ptp(fj), np.abs(m), 1e-300)]
+        if len(np.unique(np.round(at, 9), axis=0)) >= k:
+            out[j] = m
+    return out
