@@ -51,3 +51,39 @@ def test_two_mission_family_reports_the_common_feasible_space(capsys, tmp_path):
     some = [a != b for a, b in feas]
     assert out["common_feasible"]["n_fly_some_not_all"] == sum(some)
     assert common["flies_all"] == [a and b for a, b in feas]
+
+
+HORUS = os.path.join(HERE, "..", "examples", "horus2b.toml")
+
+
+@pytest.mark.parametrize("extra,match", [
+    (["--from-doe", "abcd"], "--from-doe needs --repo"),
+    (["--ref-point", "1.0"], "--ref-point needs one value per objective (2), got 1"),
+])
+def test_bad_study_start_exits_2_with_one_line(capsys, extra, match):
+    rc = main(["optimize", HORUS, "--budget", "4"] + extra)
+    err = capsys.readouterr().err.strip().splitlines()
+    assert rc == 2 and len(err) == 1 and match in err[0]
+
+
+def test_unknown_sample_set_exits_2(capsys, tmp_path):
+    rc = main(["optimize", HORUS, "--budget", "4", "--repo", str(tmp_path / "R"), "--from-doe", "zzzz"])
+    err = capsys.readouterr().err.strip().splitlines()
+    assert rc == 2 and len(err) == 1 and "--from-doe zzzz: no item with id 'zzzz'" in err[0]
+
+
+@pytest.mark.slow
+def test_study_from_a_stored_doe_is_linked_to_it_and_its_mission(capsys, tmp_path):
+    from surromiss.repository import Repository
+
+    repo = str(tmp_path / "R")
+    assert main(["doe", HORUS, "--n", "6", "--workers", "1", "--no-progress", "--repo", repo, "--json"]) == 0
+    doe = json.loads(capsys.readouterr().out)
+    rc = main(["optimize", HORUS, "--repo", repo, "--from-doe", doe["id"][:6], "--budget", "2",
+               "--batch-size", "2", "--json"])
+    out = json.loads(capsys.readouterr().out)
+    assert rc == 0 and out["n_evaluations"] == 2  # the 6 DOE samples are not counted
+    assert [h["n_prior"] for h in out["history"]] == [6, 6]
+    item = Repository(repo).show(out["saved"]["repository"]["id"])
+    assert item["meta"]["sample_set_id"] == doe["id"] and item["meta"]["mission_id"] == doe["mission_id"]
+    assert {p["id"] for p in item["parents"]} == {doe["id"], doe["mission_id"]}

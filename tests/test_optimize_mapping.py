@@ -90,3 +90,22 @@ def test_worst_case_function_over_two_missions():
     out = WorstCaseFunction(f, [0, 1], spec)(np.zeros(2))
     assert (out["mass"], out["range"], out["width"], out["open"]) == (2.0, 2.0, -0.5, 0.0)
     assert out["mass[0]"] == 1.0 and out["open[1]"] == 0.0
+
+
+def test_multi_case_samples_become_worst_case_rows():
+    import pandas as pd
+
+    from surromiss.optimize import WorstCaseFunction, make_spec
+    from surromiss.optimize.mapping import worst_case_samples
+
+    spec = make_spec(["minimize a", "maximize c"], ["b >= 0"])
+    wc = WorstCaseFunction(lambda x, case: {}, [0, 1], spec)
+    frame = pd.DataFrame({
+        "point": [0, 0, 1, 1, 2], "case": [0, 1, 0, 1, 0], "status": ["ok", "ok", "ok", "failed", "ok"],
+        "x": [0.1, 0.1, 0.5, 0.5, 0.9], "a": [1.0, 3.0, 2.0, np.nan, 1.0], "b": [0.5, -0.2, 1.0, np.nan, 1.0],
+        "c": [4.0, 6.0, 1.0, np.nan, 1.0]})
+    rows = worst_case_samples(frame, wc, ["x"])
+    assert list(rows["status"]) == ["ok", "failed", "failed"]  # point 2 lacks case 1
+    first = rows.iloc[0]
+    assert first["a"] == 3.0 and first["c"] == 4.0 and first["b"] == -0.2  # worst of each
+    assert first["a[0]"] == 1.0 and first["a[1]"] == 3.0

@@ -44,7 +44,14 @@ def register(subparsers):
                    help="designs evaluated for every case for the common feasible space (default 40)")
     p.add_argument("--workers", type=int, default=1, help="worker processes (default 1: serial)")
     p.add_argument("--out", default=None, metavar="DIR", help="folder for result.json, history.json, maps.json")
-    p.add_argument("--repo", default=None, metavar="DIR", help="also save the study in this repository")
+    p.add_argument("--repo", default=None, metavar="DIR",
+                   help="also save the study in this repository, linked to the mission version (and DOE)")
+    p.add_argument("--from-doe", default=None, metavar="SET",
+                   help="start from this sample set of --repo (id or unique prefix) instead of a new DOE; "
+                        "its evaluations are not counted in the budget")
+    p.add_argument("--ref-point", type=float, nargs="+", default=None, metavar="V",
+                   help="hypervolume reference point, one value per objective in its own sign and SI "
+                        "units (default: set from the evaluations)")
     p.add_argument("--json", action="store_true", help="print the result as JSON")
     p.set_defaults(func=run)
 
@@ -94,14 +101,22 @@ def run(args) -> int:
         from surromiss.optimize import WorstCaseFunction, make_spec
 
         study_function = WorstCaseFunction(function, list(range(n_cases)), make_spec(objectives, constraints))
-    runner = _runner(args.workers)
-    repo = None
+    if args.from_doe and not args.repo:
+        raise ConfigError("--from-doe needs --repo: the repository that holds the sample set")
+    if args.ref_point is not None and len(args.ref_point) != len(objectives):
+        raise ConfigError(f"--ref-point needs one value per objective ({len(objectives)}), got {len(args.ref_point)}")
+    repo, links, initial = None, None, None
     if args.repo:
         from surromiss.repository import Repository
 
         repo = Repository(args.repo)
+        info = repo.save_mission(spec)
+        links = {"mission_id": info["id"], "mission_name": info["name"], "mission_version": info["version"]}
+        if args.from_doe:
+            initial, links["sample_set_id"] = _prior_samples(repo, args.from_doe, spec, study_function, space)
+    runner = _runner(args.workers)
     kw = dict(budget=budget, seed=seed, runner=runner, as_dict=True, repository=repo, output_dir=args.out,
-              name=getattr(spec, "name", "mission"))
+              name=getattr(spec, "name", "mission"), initial=initial, links=links, ref_point=args.ref_point)
     try:
         if args.static:
             study = StaticStudy(study_function, space, objectives, constraints, n_verify=args.n_verify, **kw)
@@ -151,6 +166,30 @@ def run(args) -> int:
         print(f"{out['n_evaluations']} true evaluations, {len(rows)} points on the verified front, "
               f"{sum(out['front']['trusted'])} trusted", file=sys.stderr)
     return 0
+
+
+def _prior_samples(repo, ref, spec, study_function, space):
+    """The sample set ``ref`` as the study's prior evaluations (worst case over the cases)."""
+    from surromiss.errors import StoreError
+
+    try:
+        ss = repo.sample_set(ref)
+    except (StoreError, KeyError, LookupError) as exc:
+        raise ConfigError(f"--from-doe {ref}: {exc}") from None
+    names = list(ss.manifest["design_space"]["names"])
+    if names != list(space.names):
+        raise ConfigError(f"--from-doe {ref}: the sample set's design variables {names} are not the mission's "
+                          f"{list(space.names)}")
+    frame = ss.frame(include_failed=True)
+    n_cases = int(getattr(spec, "n_cases", 1))
+    if n_cases > 1:
+        from surromiss.optimize.mapping import worst_case_samples
+
+        if frame["case"].nunique() != n_cases:
+            raise ConfigError(f"--from-doe {ref}: the sample set has {frame['case'].nunique()} mission cases, "
+                              f"the mission {n_cases}")
+        frame = worst_case_samples(frame, study_function, names)
+    return frame, ss.id
 
 
 def _runner(workers):

@@ -47,13 +47,13 @@ class StudyBase:
     def __init__(self, function, space, objectives, constraints=(), *, budget=200, n_init=None,
                  surrogate=None, classifier=None, runner=None, vectorized=False, as_dict=False,
                  pop_size=100, n_gen=60, ref_point=None, seed=None, repository=None, output_dir=None,
-                 name="study", initial=None):
+                 name="study", initial=None, links=None):
         self.function, self.space, self.objectives, self.constraints = function, space, objectives, constraints
         self.budget, self.n_init, self.surrogate, self.classifier = budget, n_init, surrogate, classifier
         self.runner, self.vectorized, self.as_dict = runner, vectorized, as_dict
         self.pop_size, self.n_gen, self.ref_point, self.seed = pop_size, n_gen, ref_point, seed
         self.repository, self.output_dir, self.name = repository, output_dir, name
-        self.initial = initial
+        self.initial, self.links = initial, links
 
     # ---- set-up -------------------------------------------------------------------------
     def _setup(self):
@@ -216,4 +216,4 @@ class StudyBase:
     def _save(self, result):
         from surromiss.optimize.history import save_study
 
-        save_study(result, name=self.name, repository=self.repository, output_dir=self.output_dir)
+        save_study(result, name=self.name, repository=self.repository, output_dir=self.output_dir, links=self.links)

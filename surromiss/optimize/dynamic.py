@@ -100,6 +100,9 @@ class DynamicStudy(StudyBase):
     repository, output_dir : optional
         Where the result and history are saved.
     name : str
+    links : dict or None
+        Catalog ids the study derives from (``mission_id``, ``sample_set_id``, ...): parents and
+        metadata of the study saved in ``repository``, so that its report can show them.
     """
 
     _owner = "DynamicStudy"
@@ -108,11 +111,11 @@ class DynamicStudy(StudyBase):
                  batch_size=5, n_exploit=None, kappa=2.0, min_dist=1e-3, tol=None, surrogate=None,
                  classifier=None, runner=None, vectorized=False, as_dict=False, pop_size=100, n_gen=60,
                  refine=True, local_sigma=0.0, g_kappa=1.0, n_spread=None, polish=True, ref_point=None, seed=None,
-                 repository=None, output_dir=None, name="dynamic", initial=None):
+                 repository=None, output_dir=None, name="dynamic", initial=None, links=None):
         super().__init__(function, space, objectives, constraints, budget=budget, n_init=n_init,
                          surrogate=surrogate, classifier=classifier, runner=runner, vectorized=vectorized,
                          as_dict=as_dict, pop_size=pop_size, n_gen=n_gen, ref_point=ref_point, seed=seed,
-                         repository=repository, output_dir=output_dir, name=name, initial=initial)
+                         repository=repository, output_dir=output_dir, name=name, initial=initial, links=links)
         self.batch_size, self.n_exploit, self.kappa = batch_size, n_exploit, kappa
         self.min_dist, self.tol, self.refine, self.local_sigma = min_dist, tol, refine, local_sigma
         self.g_kappa, self.n_spread, self.polish = g_kappa, n_spread, polish

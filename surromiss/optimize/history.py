@@ -16,8 +16,12 @@ from surromiss.optimize.result import write_json_atomic
 log = logging.getLogger(__name__)
 
 
-def save_study(result, name="study", repository=None, output_dir=None):
-    """Save ``result`` (and its history); return where it went (paths or the repository's ids)."""
+def save_study(result, name="study", repository=None, output_dir=None, links=None):
+    """Save ``result`` (and its history); return where it went (paths or the repository's ids).
+
+    ``links``: catalog ids the study derives from (``mission_id``, ``sample_set_id``, ...); in a
+    repository they become the study's parents and part of its metadata.
+    """
     saved = {}
     if repository is not None:
         record = result.to_dict()
@@ -25,8 +29,11 @@ def save_study(result, name="study", repository=None, output_dir=None):
                  "history.json": json.dumps({"name": name, "history": record["history"]}, indent=1).encode()}
         meta = {"study": result.extra.get("study"), "n_evaluations": int(result.n_evaluations),
                 "objectives": list(result.objective_names), "front_size": int(len(result.X))}
+        links = dict(links or {})
+        meta.update(links)
+        parents = [v for k, v in links.items() if k.endswith("_id") and v]
         if hasattr(repository, "save_study"):
-            saved["repository"] = repository.save_study(name, files, meta=meta)
+            saved["repository"] = repository.save_study(name, files, meta=meta, parents=parents)
         else:
             log.warning("the repository has no save_study method; writing JSON files instead")
             if output_dir is None:

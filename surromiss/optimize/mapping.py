@@ -156,7 +156,10 @@ class WorstCaseFunction:
         self.function, self.cases, self.spec = function, list(cases), spec
 
     def __call__(self, x):
-        recs = [self.function(x, case) for case in self.cases]
+        return self.combine([self.function(x, case) for case in self.cases])
+
+    def combine(self, recs):
+        """The record of one design from its records ``recs`` (one per case, in ``cases`` order)."""
         out = {}
         for case, rec in zip(self.cases, recs):
             if not isinstance(rec, dict):
@@ -180,6 +183,40 @@ class WorstCaseFunction:
                 ok = bool(np.all(g <= 0))
                 out[c.name] = float(ok if c.op == "true" else not ok)
         return out
+
+
+def worst_case_samples(frame, function, design_names):
+    """One row per design of a multi-case sample-set frame, as :class:`WorstCaseFunction` returns it.
+
+    Parameters
+    ----------
+    frame : pandas.DataFrame
+        :meth:`SampleSet.frame` rows (``point``, ``case``, ``status``, design columns, outputs).
+    function : WorstCaseFunction
+    design_names : sequence of str
+
+    Returns
+    -------
+    pandas.DataFrame
+        Design columns, the combined outputs and ``status`` (``"failed"`` when a case failed or
+        is missing).
+    """
+    import pandas as pd
+
+    from surromiss.repository.samples import META_COLUMNS
+
+    outputs = [c for c in frame.columns if c not in META_COLUMNS and c not in design_names]
+    rows = []
+    for _, grp in frame.groupby("point", sort=True):
+        by_case = {int(r["case"]): r for _, r in grp.iterrows()}
+        row = {n: float(grp.iloc[0][n]) for n in design_names}
+        if any(c not in by_case or by_case[c]["status"] != "ok" for c in function.cases):
+            row.update(status="failed", error_message="a mission case failed or is missing")
+        else:
+            recs = [{k: float(by_case[c][k]) for k in outputs if pd.notna(by_case[c][k])} for c in function.cases]
+            row.update(function.combine(recs), status="ok")
+        rows.append(row)
+    return pd.DataFrame(rows)
 
 
 class _WorstCaseProblem(Problem):

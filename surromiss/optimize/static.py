@@ -36,11 +36,11 @@ class StaticStudy(StudyBase):
     def __init__(self, function, space, objectives, constraints=(), *, budget=100, n_verify=10,
                  surrogate=None, classifier=None, runner=None, vectorized=False, as_dict=False, pop_size=100,
                  n_gen=100, ref_point=None, seed=None, repository=None, output_dir=None, name="static",
-                 initial=None, n_init=None):
+                 initial=None, n_init=None, links=None):
         super().__init__(function, space, objectives, constraints, budget=budget, n_init=n_init,
                          surrogate=surrogate, classifier=classifier, runner=runner, vectorized=vectorized,
                          as_dict=as_dict, pop_size=pop_size, n_gen=n_gen, ref_point=ref_point, seed=seed,
-                         repository=repository, output_dir=output_dir, name=name, initial=initial)
+                         repository=repository, output_dir=output_dir, name=name, initial=initial, links=links)
         self.n_verify = n_verify
 
     def _default_n_init(self, d):

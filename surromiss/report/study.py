@@ -211,6 +211,7 @@ def _doe(page, repo, data, prov):
             out_names.append(parse_objective(text).name)
         except Exception:  # not an objective: a constraint
             out_names.append(parse_constraint(text).name)
+    out_names += list(meta.get("objectives") or [])  # studies saved without provenance name them here
     out_names = [o for o in dict.fromkeys(out_names) if o in df.columns]
     if not names or not out_names or len(df) == 0:
         sec.not_computed("capability maps", "no samples with the study's outputs")
