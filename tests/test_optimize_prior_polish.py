@@ -73,19 +73,24 @@ def test_bad_prior_evaluations_raise_config_error(initial, match):
         DynamicStudy(zdt1, SPACE, OBJ, budget=5, vectorized=True, initial=initial).run()
 
 
-class _Analytic:
-    """Stand-in surrogate set: f1 = x0, f2 = (1 + h)(1 - x0), h = 4 sum (x_i - 0.5)^2."""
+class _AnalyticObjectives:
+    """f1 = x0, f2 = (1 + h)(1 - x0), h = 4 sum (x_i - 0.5)^2: the front is h = 0."""
 
+    def predict(self, U):
+        U = np.atleast_2d(U)
+        h = 4 * ((U[:, 1:] - 0.5) ** 2).sum(axis=1)
+        return np.column_stack([U[:, 0], (1 + h) * (1 - U[:, 0])])
+
+
+class _Analytic:
+    """Stand-in surrogate set with exact objectives, no constraints, no classifier."""
+
+    f_model = _AnalyticObjectives()
     g_model = None
     uses_classifier_ = False
 
     def predict(self, U, return_std=True):
-        U = np.atleast_2d(U)
-        h = 4 * ((U[:, 1:] - 0.5) ** 2).sum(axis=1)
-        F = np.column_stack([U[:, 0], (1 + h) * (1 - U[:, 0])])
-        n = len(U)
-        return {"F": F, "F_std": np.zeros_like(F), "G": np.zeros((n, 0)), "G_std": np.zeros((n, 0)),
-                "p_feasible": np.ones(n)}
+        return {"F": self.f_model.predict(U)}
 
 
 def test_polishing_moves_candidates_onto_the_front_along_their_rays():

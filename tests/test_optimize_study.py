@@ -274,10 +274,27 @@ def test_three_objective_study_spreads_its_picks_over_reference_directions():
     st = DynamicStudy(dtlz2, (np.zeros(4), np.ones(4)), obj, budget=30, n_init=10, batch_size=10,
                       vectorized=True, seed=0, **FAST)
     res = st.run()
-    assert st.n_spread_ == 5 and st.ref_dirs_.shape == (15, 3)  # budget // 2 = 15 directions: p = 4
+    # last pick: 20 evaluations made + 5 to spread, so at most 12 directions: p = 3 gives C(5, 2) = 10
+    assert st.n_spread_ == 5 and st.ref_dirs_.shape == (10, 3)
     assert res.n_evaluations == 30
     F = np.column_stack([st.archive_.values[k] for k in ("f1", "f2", "f3")])
     assert np.all(np.linalg.norm(F, axis=1) >= 1 - 1e-12)  # DTLZ2 never goes below the unit sphere
     two = DynamicStudy(zdt1, BOX, OBJ, budget=12, n_init=8, vectorized=True, seed=0, **FAST)
     two.run()
     assert two.n_spread_ == 0 and not hasattr(two, "ref_dirs_")
+
+
+def test_a_larger_budget_does_not_change_the_first_evaluations():
+    def dtlz2(X):
+        X = np.atleast_2d(X)
+        g = ((X[:, 2:] - 0.5) ** 2).sum(axis=1)
+        a, b = X[:, 0] * np.pi / 2, X[:, 1] * np.pi / 2
+        return {"f1": (1 + g) * np.cos(a) * np.cos(b), "f2": (1 + g) * np.cos(a) * np.sin(b),
+                "f3": (1 + g) * np.sin(a)}
+
+    obj = ["minimize f1", "minimize f2", "minimize f3"]
+    runs = [DynamicStudy(dtlz2, (np.zeros(4), np.ones(4)), obj, budget=b, n_init=10, vectorized=True, seed=3,
+                         **FAST) for b in (20, 30)]
+    for st in runs:
+        st.run()
+    np.testing.assert_array_equal(runs[0].archive_.X, runs[1].archive_.X[:20])

@@ -78,7 +78,7 @@ class DynamicStudy(StudyBase):
         If > 0, Gaussian perturbations of the verified front's designs join the candidates.
     n_spread : int or None
         How many infill points per iteration go to the reference directions (Das-Dennis lattice of
-        about ``budget / 2`` directions, from the front's ideal point) that the verified front does
+        about half the evaluations made so far, from the front's ideal point) that the verified front does
         not cover yet, one per direction, nearest to the predicted front (default
         ``batch_size // 2`` for 3 or more objectives, 0 otherwise); the others are picked by
         hypervolume improvement. When > 0 (and 3+ objectives), the candidates come from NSGA-III
@@ -239,8 +239,9 @@ class DynamicStudy(StudyBase):
 
     def _spread_picks(self, mu, pof, U_cand, picked, front, lo, n):
         """Candidates on reference directions not covered by the front (nor by ``picked``)."""
-        if not hasattr(self, "ref_dirs_"):
-            self.ref_dirs_ = reference_directions(self.spec_.n_obj, max(self.budget_ // 2, self.spec_.n_obj))
+        # a lattice of about half the evaluations made so far: the study does not depend on its budget,
+        # so its front after 100 evaluations is the same whether the budget is 100 or 200
+        self.ref_dirs_ = reference_directions(self.spec_.n_obj, max((self._spent() + n) // 2, self.spec_.n_obj))
         nadir = front.max(axis=0)
         span = np.where(nadir - lo > 1e-12, nadir - lo, 1.0)
         covered = np.vstack([front, mu[picked]]) if picked else front

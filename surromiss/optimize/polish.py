@@ -12,8 +12,8 @@ it minimises the achievement scalarising function
 dominates it), smoothed by a log-sum-exp of temperature ``tau`` for the minimisation (a
 candidate is kept only if the exact function decreased), plus a quadratic penalty on the
 predicted constraints. The candidates are independent, so the sum of their functions is minimised
-in one L-BFGS-B run with gradients by one-sided finite differences: ``d + 1`` batched predictions
-per gradient instead of ``n (d + 1)`` single ones.
+in one L-BFGS-B run with gradients by one-sided finite differences: one batched prediction of
+``n (d + 1)`` points per gradient instead of ``n (d + 1)`` single ones.
 """
 
 from __future__ import annotations
@@ -27,12 +27,11 @@ from scipy.special import logsumexp
 log = logging.getLogger(__name__)
 
 
-def _penalty(p, g_kappa, p_threshold, uses_classifier):
+def _penalty(p, g_kappa, p_threshold, uses_classifier, g_scale):
     pen = np.zeros(len(p["F"]))
     G = p["G"]
     if G.shape[1]:
-        scale = np.maximum(np.abs(G).max(axis=0), 1e-12) if len(G) else 1.0
-        viol = np.maximum((G - g_kappa * p["G_std"]) / scale, 0.0)
+        viol = np.maximum((G - g_kappa * p["G_std"]) / g_scale, 0.0)
         pen += (viol ** 2).sum(axis=1)
     if uses_classifier:
         pen += np.maximum(p_threshold - p["p_feasible"], 0.0) ** 2
@@ -79,31 +78,40 @@ def polish_candidates(surrogates, U, *, ideal, span, g_kappa=0.0, p_threshold=0.
     has_g = surrogates.g_model is not None
     uses_classifier = bool(getattr(surrogates, "uses_classifier_", False))
 
-    def predict(V):
-        return surrogates.predict(V, return_std=has_g and g_kappa > 0)
+    def predict(V):  # only what the function needs: no objective standard deviations
+        out = {"F": surrogates.f_model.predict(V)}
+        if has_g:
+            if g_kappa > 0:
+                out["G"], out["G_std"] = surrogates.g_model.predict(V, return_std=True)
+            else:
+                out["G"] = surrogates.g_model.predict(V)
+                out["G_std"] = np.zeros_like(out["G"])
+        else:
+            out["G"] = out["G_std"] = np.zeros((len(V), 0))
+        out["p_feasible"] = surrogates.p_model.predict_proba(V) if uses_classifier else None
+        return out
 
     p0 = predict(U)
     z = np.minimum(ideal, p0["F"].min(axis=0)) - 0.05 * span
     w = (p0["F"] - z) / span  # > 0 by construction of z
+    g_scale = np.maximum(np.abs(p0["G"]).max(axis=0), 1e-12) if p0["G"].shape[1] else 1.0
 
     def values(V, p=None, smooth=True):
         p = predict(V) if p is None else p
-        a = ((p["F"] - z) / span) / w
+        a = ((p["F"] - z) / span) / np.tile(w, (len(V) // n, 1))
         s = tau * logsumexp(a / tau, axis=1) if smooth else a.max(axis=1)
-        return s + rho * a.sum(axis=1) + weight * _penalty(p, g_kappa, p_threshold, uses_classifier)
+        return s + rho * a.sum(axis=1) + weight * _penalty(p, g_kappa, p_threshold, uses_classifier, g_scale)
 
     s0 = values(U, p0, smooth=False)
 
-    def fun(x):
+    def fun(x):  # the point and its d one-sided steps in one batched prediction
         V = x.reshape(n, d)
-        f0 = values(V)
-        grad = np.empty((n, d))
-        for k in range(d):
-            h = np.where(V[:, k] + step <= 1.0, step, -step)
-            W = V.copy()
-            W[:, k] += h
-            grad[:, k] = (values(W) - f0) / h
-        return float(f0.sum()), grad.reshape(-1)
+        H = np.where(V + step <= 1.0, step, -step)
+        W = np.repeat(V[None], d + 1, axis=0)
+        W[1 + np.arange(d), :, np.arange(d)] += H.T
+        s_all = values(W.reshape(-1, d)).reshape(d + 1, n)
+        grad = ((s_all[1:] - s_all[0]) / H.T).T
+        return float(s_all[0].sum()), grad.reshape(-1)
 
     res = minimize(fun, U.reshape(-1), jac=True, method="L-BFGS-B", bounds=[(0.0, 1.0)] * (n * d),
                    options={"maxiter": int(maxiter)})

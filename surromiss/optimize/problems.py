@@ -113,15 +113,21 @@ class SurrogateProblem(Problem):
 
     def _evaluate(self, X, out, *args, **kwargs):
         U = self.space.to_unit(X)
-        p = self.surrogates.predict(U, return_std=self.kappa > 0)
-        out["F"] = p["F"] - self.kappa * p["F_std"]
-        if self.g_kappa > 0 and p["G"].shape[1]:  # optimistic constraints: uncertain regions stay open
-            G_mu, G_sd = self.surrogates.g_model.predict(U, return_std=True)
-            G = [G_mu - self.g_kappa * G_sd]
+        sur = self.surrogates
+        if self.kappa > 0:
+            F, F_sd = sur.f_model.predict(U, return_std=True)
+            out["F"] = F - self.kappa * F_sd
         else:
-            G = [p["G"]]
-        if getattr(self.surrogates, "uses_classifier_", False):
-            G.append((self.p_threshold - p["p_feasible"])[:, None])
+            out["F"] = sur.f_model.predict(U)
+        G = []
+        if sur.g_model is not None:
+            if self.g_kappa > 0:  # optimistic constraints: uncertain regions stay open
+                G_mu, G_sd = sur.g_model.predict(U, return_std=True)
+                G.append(G_mu - self.g_kappa * G_sd)
+            else:
+                G.append(sur.g_model.predict(U))
+        if getattr(sur, "uses_classifier_", False):
+            G.append((self.p_threshold - sur.p_model.predict_proba(U))[:, None])
         if self.n_ieq_constr:
             out["G"] = np.hstack(G)
 
