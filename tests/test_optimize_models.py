@@ -1,6 +1,7 @@
 """Kriging wrapper (closed-form leave-one-out) and feasibility classifier."""
 
 import numpy as np
+import pytest
 from sklearn.gaussian_process import GaussianProcessRegressor
 
 from surromiss.optimize import FeasibilityModel, GPModel, MultiOutputModel
@@ -70,3 +71,21 @@ def test_surrogates_without_uncertainty_are_used_by_their_means():
         assert mm.has_std is has_std
         np.testing.assert_allclose(mu[:, 0], X[:5].sum(1), atol=1e-3)
         assert (sd == 0).all() != has_std
+
+
+@pytest.mark.parametrize("nu", [0.5, 1.5, 2.5, np.inf])
+@pytest.mark.parametrize("noise", [True, False])
+def test_fast_predictions_are_scikit_learns(nu, noise):
+    from surromiss.optimize.models import GPModel
+
+    rng = np.random.default_rng(0)
+    X = rng.random((60, 4)) * [1, 2, 3, 4]
+    y = np.sin(X.sum(axis=1)) * 3 + 2
+    m = GPModel(nu=nu, noise=noise, random_state=0).fit(X, y)
+    assert m._fast is not None
+    Z = rng.random((50, 4)) * [1, 2, 3, 4]
+    mu, sd = m.predict(Z, return_std=True)
+    mu_ref, sd_ref = m.gp_.predict((Z - m.x_lo_) / m.x_span_, return_std=True)
+    np.testing.assert_allclose(mu, mu_ref, rtol=0, atol=1e-9)
+    np.testing.assert_allclose(sd, sd_ref, rtol=0, atol=1e-9)
+    np.testing.assert_allclose(m.predict(Z), mu_ref, rtol=0, atol=1e-9)

@@ -1,12 +1,14 @@
 """Dynamic (adaptive) surrogate-based optimisation.
 
-Repeat { fit the surrogates; NSGA-II on them; pick a batch of infill points from the predicted
-front by hypervolume improvement (of the means for exploitation, of the lower confidence bounds
-``mean - kappa * std`` for exploration), weighted by the probability of feasibility and at a
-minimum distance from the samples; with 3 or more objectives NSGA-III instead, and part of the
-batch goes to reference directions the verified front does not cover yet; evaluate the batch on
-the true function } until the budget of true evaluations is spent or the verified error at the
-infill points is below ``tol``.
+Repeat { fit the surrogates; NSGA-II on them (NSGA-III with 3 or more objectives); polish the
+candidates along their rays towards the surrogate front; pick a batch of infill points by
+hypervolume improvement (of the means for exploitation, of the lower confidence bounds
+``mean - kappa * std`` for exploration; predictions clipped at the objectives' floors), weighted
+by the probability of feasibility and at a minimum distance from the samples, and with 3 or more
+objectives part of the batch on reference directions the verified front does not cover yet;
+evaluate the batch on the true function } until the budget of true evaluations is spent or the
+verified error at the infill points is below ``tol``. The study may start from prior evaluations
+(``initial``), which the budget does not count.
 """
 
 from __future__ import annotations
@@ -82,8 +84,8 @@ class DynamicStudy(StudyBase):
         not cover yet, one per direction, nearest to the predicted front (default
         ``batch_size // 2`` for 3 or more objectives, 0 otherwise); the others are picked by
         hypervolume improvement. When > 0 (and 3+ objectives), the candidates come from NSGA-III
-        rather than NSGA-II. DTLZ2 hypervolume ratio, budget 100: 0.814 without, 0.840 with; budget
-        200: 0.897 -> 0.914 (benchmarks/bench_sbo.py).
+        rather than NSGA-II. DTLZ2 hypervolume ratio, budget 100 (before polishing and floors):
+        0.814 without, 0.840 with (benchmarks/bench_sbo.py).
     g_kappa : float, default 1.0
         Candidates are searched under optimistic constraints ``mean - g_kappa * std <= 0`` (regions
         whose feasibility is uncertain stay open); the probability of feasibility then weighs them.
