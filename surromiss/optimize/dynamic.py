@@ -53,7 +53,7 @@ class DynamicStudy(StudyBase):
         (:func:`~surromiss.optimize.prior.prior_evaluations`).
     batch_size : int, default 5
         Infill points per iteration (the surrogates are refitted after each batch). DTLZ2,
-        budget 100: 0.872 with 5, 0.860 with 10 (benchmarks/bench_sbo.py).
+        budget 100, reference point given, polishing on: 0.881 with 5, 0.860 with 10 (bench_sbo.py).
     n_exploit : int or None
         How many of them are picked by hypervolume improvement of the predicted means (default
         ``max(1, batch_size - 2)``; the others go to reference directions or the lower confidence
