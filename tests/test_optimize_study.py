@@ -24,6 +24,14 @@ def zdt1_point(x):
     return {k: float(v[0]) for k, v in out.items()}
 
 
+def dtlz2(X):
+    X = np.atleast_2d(X)
+    g = ((X[:, 2:] - 0.5) ** 2).sum(axis=1)
+    a, b = X[:, 0] * np.pi / 2, X[:, 1] * np.pi / 2
+    return {"f1": (1 + g) * np.cos(a) * np.cos(b), "f2": (1 + g) * np.cos(a) * np.sin(b),
+            "f3": (1 + g) * np.sin(a)}
+
+
 BOX = (np.zeros(3), np.ones(3))
 OBJ = ["minimize f1", "minimize f2"]
 
@@ -263,13 +271,6 @@ def test_objective_floors_need_several_distinct_designs_at_the_minimum():
 
 
 def test_three_objective_study_spreads_its_picks_over_reference_directions():
-    def dtlz2(X):
-        X = np.atleast_2d(X)
-        g = ((X[:, 2:] - 0.5) ** 2).sum(axis=1)
-        a, b = X[:, 0] * np.pi / 2, X[:, 1] * np.pi / 2
-        return {"f1": (1 + g) * np.cos(a) * np.cos(b), "f2": (1 + g) * np.cos(a) * np.sin(b),
-                "f3": (1 + g) * np.sin(a)}
-
     obj = ["minimize f1", "minimize f2", "minimize f3"]
     st = DynamicStudy(dtlz2, (np.zeros(4), np.ones(4)), obj, budget=30, n_init=10, batch_size=10,
                       vectorized=True, seed=0, **FAST)
@@ -285,13 +286,6 @@ def test_three_objective_study_spreads_its_picks_over_reference_directions():
 
 
 def test_a_larger_budget_does_not_change_the_first_evaluations():
-    def dtlz2(X):
-        X = np.atleast_2d(X)
-        g = ((X[:, 2:] - 0.5) ** 2).sum(axis=1)
-        a, b = X[:, 0] * np.pi / 2, X[:, 1] * np.pi / 2
-        return {"f1": (1 + g) * np.cos(a) * np.cos(b), "f2": (1 + g) * np.cos(a) * np.sin(b),
-                "f3": (1 + g) * np.sin(a)}
-
     obj = ["minimize f1", "minimize f2", "minimize f3"]
     runs = [DynamicStudy(dtlz2, (np.zeros(4), np.ones(4)), obj, budget=b, n_init=10, vectorized=True, seed=3,
                          **FAST) for b in (20, 30)]
