@@ -272,7 +272,11 @@ def test_objective_floors_need_several_distinct_designs_at_the_minimum():
 
 def test_three_objective_study_spreads_its_picks_over_reference_directions():
     obj = ["minimize f1", "minimize f2", "minimize f3"]
-    st = DynamicStudy(dtlz2, (np.zeros(4), np.ones(4)), obj, budget=30, n_init=10, batch_size=10,
+    default = DynamicStudy(dtlz2, (np.zeros(4), np.ones(4)), obj, budget=12, n_init=10, vectorized=True, seed=0,
+                           **FAST)
+    default.run()
+    assert default.n_spread_ == 0 and default.n_exploit_ == 5  # measured best on DTLZ2: all by the means
+    st = DynamicStudy(dtlz2, (np.zeros(4), np.ones(4)), obj, budget=30, n_init=10, batch_size=10, n_spread=5,
                       vectorized=True, seed=0, **FAST)
     res = st.run()
     # last pick: 20 evaluations made + 5 to spread, so at most 12 directions: p = 3 gives C(5, 2) = 10
@@ -287,7 +291,8 @@ def test_three_objective_study_spreads_its_picks_over_reference_directions():
 
 def test_a_larger_budget_does_not_change_the_first_evaluations():
     obj = ["minimize f1", "minimize f2", "minimize f3"]
-    runs = [DynamicStudy(dtlz2, (np.zeros(4), np.ones(4)), obj, budget=b, n_init=10, vectorized=True, seed=3,
+    runs = [DynamicStudy(dtlz2, (np.zeros(4), np.ones(4)), obj, budget=b, n_init=10, n_spread=2, vectorized=True,
+                         seed=3,
                          **FAST) for b in (20, 30)]
     for st in runs:
         st.run()

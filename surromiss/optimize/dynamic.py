@@ -56,9 +56,11 @@ class DynamicStudy(StudyBase):
         budget 100, reference point given, polishing on: 0.881 with 5, 0.860 with 10 (bench_sbo.py).
     n_exploit : int or None
         How many of them are picked by hypervolume improvement of the predicted means (default
-        ``max(1, batch_size - 2)``; the others go to reference directions or the lower confidence
-        bound). All 5 of 5 by the means left C2DTLZ2 without the ends of its front on some seeds
-        (0.754, one seed 0.29); 3 of 5 gave 0.985.
+        ``max(1, batch_size - 2)`` with 1 or 2 objectives, ``batch_size`` with 3 or more; the
+        others go to reference directions or the lower confidence bound). With two objectives
+        all 5 of 5 by the means left C2DTLZ2 without the ends of its front on some seeds (0.754,
+        one seed 0.29), 3 of 5 gave 0.985; on DTLZ2 (3 objectives, budget 100, 6 seeds) all 5 of
+        5 gave 0.893, 4 + 1 spread 0.886, 3 + 1 spread + 1 bound 0.873, 3 + 2 spread 0.878.
     kappa : float, default 2.0
         Lower confidence bound ``mean - kappa * std`` for the other picks, and for all of them
         once the means promise no improvement.
@@ -81,11 +83,11 @@ class DynamicStudy(StudyBase):
     n_spread : int or None
         How many infill points per iteration go to the reference directions (Das-Dennis lattice of
         about half the evaluations made so far, from the front's ideal point) that the verified front does
-        not cover yet, one per direction, nearest to the predicted front (default
-        ``batch_size // 2`` for 3 or more objectives, 0 otherwise); the others are picked by
-        hypervolume improvement. When > 0 (and 3+ objectives), the candidates come from NSGA-III
-        rather than NSGA-II. DTLZ2 hypervolume ratio, budget 100 (before polishing and floors):
-        0.814 without, 0.840 with (benchmarks/bench_sbo.py).
+        not cover yet, one per direction, nearest to the predicted front (default 0); the others
+        are picked by hypervolume improvement. When > 0 (and 3+ objectives), the candidates come
+        from NSGA-III rather than NSGA-II. DTLZ2 hypervolume ratio, budget 100: before polishing
+        and floors 0.814 without, 0.840 with ``batch_size // 2``; with them, 0.893 without and
+        0.878 with 2 of 5 (benchmarks/bench_sbo.py).
     g_kappa : float, default 1.0
         Candidates are searched under optimistic constraints ``mean - g_kappa * std <= 0`` (regions
         whose feasibility is uncertain stay open); the probability of feasibility then weighs them.
@@ -125,12 +127,13 @@ class DynamicStudy(StudyBase):
     def _validate(self):
         o = self._owner
         self.batch_size_ = _int("batch_size", self.batch_size, 1, o)
+        many = self.spec_.n_obj >= 3
         if self.n_exploit is None:
-            self.n_exploit_ = max(1, self.batch_size_ - 2)
+            self.n_exploit_ = self.batch_size_ if many else max(1, self.batch_size_ - 2)
         else:
             self.n_exploit_ = _int("n_exploit", self.n_exploit, 0, o)
         if self.n_spread is None:
-            self.n_spread_ = self.batch_size_ // 2 if self.spec_.n_obj >= 3 else 0
+            self.n_spread_ = 0
         else:
             self.n_spread_ = _int("n_spread", self.n_spread, 0, o)
         for key in ("kappa", "min_dist"):
