@@ -1,14 +1,14 @@
 """Dynamic (adaptive) surrogate-based optimisation.
 
-Repeat { fit the surrogates; NSGA-II on them (NSGA-III with 3 or more objectives); polish the
-candidates along their rays towards the surrogate front; pick a batch of infill points by
-hypervolume improvement (of the means for exploitation, of the lower confidence bounds
-``mean - kappa * std`` for exploration; predictions clipped at the objectives' floors), weighted
-by the probability of feasibility and at a minimum distance from the samples, and with 3 or more
-objectives part of the batch on reference directions the verified front does not cover yet;
-evaluate the batch on the true function } until the budget of true evaluations is spent or the
-verified error at the infill points is below ``tol``. The study may start from prior evaluations
-(``initial``), which the budget does not count.
+Repeat { fit the surrogates; NSGA-II on them; polish the candidates along their rays towards
+the surrogate front; pick a batch of infill points by hypervolume improvement (of the means for
+exploitation, of the lower confidence bounds ``mean - kappa * std`` for exploration; predictions
+clipped at the objectives' floors), weighted by the probability of feasibility and at a minimum
+distance from the samples, optionally part of the batch on reference directions the verified
+front does not cover yet (then from NSGA-III candidates); evaluate the batch on the true
+function } until the budget of true evaluations is spent or the verified error at the infill
+points is below ``tol``. The study may start from prior evaluations (``initial``), which the
+budget does not count.
 """
 
 from __future__ import annotations
