@@ -92,6 +92,9 @@ class _Analytic:
     def predict(self, U, return_std=True):
         return {"F": self.f_model.predict(U)}
 
+    def search_values(self, U, kappa=0.0, g_kappa=0.0):
+        return self.f_model.predict(U), np.zeros((len(U), 0)), None
+
 
 def test_polishing_moves_candidates_onto_the_front_along_their_rays():
     rng = np.random.default_rng(1)

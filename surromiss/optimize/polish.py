@@ -27,14 +27,10 @@ from scipy.special import logsumexp
 log = logging.getLogger(__name__)
 
 
-def _penalty(p, g_kappa, p_threshold, uses_classifier, g_scale):
-    pen = np.zeros(len(p["F"]))
-    G = p["G"]
-    if G.shape[1]:
-        viol = np.maximum((G - g_kappa * p["G_std"]) / g_scale, 0.0)
-        pen += (viol ** 2).sum(axis=1)
-    if uses_classifier:
-        pen += np.maximum(p_threshold - p["p_feasible"], 0.0) ** 2
+def _penalty(G, pof, p_threshold, g_scale):
+    pen = (np.maximum(G / g_scale, 0.0) ** 2).sum(axis=1)
+    if pof is not None:
+        pen += np.maximum(p_threshold - pof, 0.0) ** 2
     return pen
 
 
@@ -45,7 +41,7 @@ def polish_candidates(surrogates, U, *, ideal, span, g_kappa=0.0, p_threshold=0.
     Parameters
     ----------
     surrogates : SurrogateSet
-        Fitted; ``predict(U, return_std)`` gives ``F``, ``G``, ``G_std``, ``p_feasible``.
+        Fitted; its ``search_values`` are what the candidates are polished on.
     U : (n, d) array
         Candidates in the unit cube.
     ideal, span : (m,) arrays
@@ -75,32 +71,17 @@ def polish_candidates(surrogates, U, *, ideal, span, g_kappa=0.0, p_threshold=0.
         return U.copy(), np.zeros(0, dtype=bool)
     ideal = np.asarray(ideal, dtype=float)
     span = np.asarray(span, dtype=float)
+    p0 = surrogates.search_values(U, g_kappa=g_kappa)
+    z = np.minimum(ideal, p0[0].min(axis=0)) - 0.05 * span
+    w = (p0[0] - z) / span  # > 0 by construction of z
     has_g = surrogates.g_model is not None
-    uses_classifier = bool(getattr(surrogates, "uses_classifier_", False))
-
-    def predict(V):  # only what the function needs: no objective standard deviations
-        out = {"F": surrogates.f_model.predict(V)}
-        if has_g:
-            if g_kappa > 0:
-                out["G"], out["G_std"] = surrogates.g_model.predict(V, return_std=True)
-            else:
-                out["G"] = surrogates.g_model.predict(V)
-                out["G_std"] = np.zeros_like(out["G"])
-        else:
-            out["G"] = out["G_std"] = np.zeros((len(V), 0))
-        out["p_feasible"] = surrogates.p_model.predict_proba(V) if uses_classifier else None
-        return out
-
-    p0 = predict(U)
-    z = np.minimum(ideal, p0["F"].min(axis=0)) - 0.05 * span
-    w = (p0["F"] - z) / span  # > 0 by construction of z
-    g_scale = np.maximum(np.abs(p0["G"]).max(axis=0), 1e-12) if p0["G"].shape[1] else 1.0
+    g_scale = np.maximum(np.abs(surrogates.g_model.predict(U)).max(axis=0), 1e-12) if has_g else 1.0
 
     def values(V, p=None, smooth=True):
-        p = predict(V) if p is None else p
-        a = ((p["F"] - z) / span) / np.tile(w, (len(V) // n, 1))
+        F, G, pof = surrogates.search_values(V, g_kappa=g_kappa) if p is None else p
+        a = ((F - z) / span) / np.tile(w, (len(V) // n, 1))
         s = tau * logsumexp(a / tau, axis=1) if smooth else a.max(axis=1)
-        return s + rho * a.sum(axis=1) + weight * _penalty(p, g_kappa, p_threshold, uses_classifier, g_scale)
+        return s + rho * a.sum(axis=1) + weight * _penalty(G, pof, p_threshold, g_scale)
 
     s0 = values(U, p0, smooth=False)
 

@@ -88,6 +88,29 @@ class SurrogateSet:
             G, Gs = np.zeros((len(F), 0)), np.zeros((len(F), 0))
         return {"F": F, "F_std": Fs, "G": G, "G_std": Gs, "p_feasible": self.p_model.predict_proba(U)}
 
+    def search_values(self, U, kappa=0.0, g_kappa=0.0):
+        """What a search on the surrogates sees at ``U``: ``(F, G, p_feasible)``.
+
+        ``F = mean - kappa * std`` of the objectives, ``G = mean - g_kappa * std`` of the numeric
+        constraints (optimistic for ``g_kappa > 0``: uncertain regions stay open), and the
+        probability of feasibility (None when no classifier is used). A standard deviation is
+        computed only where its factor is > 0.
+        """
+        if kappa > 0:
+            F, F_sd = self.f_model.predict(U, return_std=True)
+            F = F - kappa * F_sd
+        else:
+            F = self.f_model.predict(U)
+        if self.g_model is None:
+            G = np.zeros((len(F), 0))
+        elif g_kappa > 0:
+            G_mu, G_sd = self.g_model.predict(U, return_std=True)
+            G = G_mu - g_kappa * G_sd
+        else:
+            G = self.g_model.predict(U)
+        pof = self.p_model.predict_proba(U) if getattr(self, "uses_classifier_", False) else None
+        return F, G, pof
+
 
 class SurrogateProblem(Problem):
     """Vectorised pymoo problem on fitted surrogates, in the design space's own units.
@@ -112,24 +135,12 @@ class SurrogateProblem(Problem):
                          xl=space.xl, xu=space.xu, vtype=float)
 
     def _evaluate(self, X, out, *args, **kwargs):
-        U = self.space.to_unit(X)
-        sur = self.surrogates
-        if self.kappa > 0:
-            F, F_sd = sur.f_model.predict(U, return_std=True)
-            out["F"] = F - self.kappa * F_sd
-        else:
-            out["F"] = sur.f_model.predict(U)
-        G = []
-        if sur.g_model is not None:
-            if self.g_kappa > 0:  # optimistic constraints: uncertain regions stay open
-                G_mu, G_sd = sur.g_model.predict(U, return_std=True)
-                G.append(G_mu - self.g_kappa * G_sd)
-            else:
-                G.append(sur.g_model.predict(U))
-        if getattr(sur, "uses_classifier_", False):
-            G.append((self.p_threshold - sur.p_model.predict_proba(U))[:, None])
+        F, G, pof = self.surrogates.search_values(self.space.to_unit(X), self.kappa, self.g_kappa)
+        out["F"] = F
+        if pof is not None:
+            G = np.hstack([G, (self.p_threshold - pof)[:, None]])
         if self.n_ieq_constr:
-            out["G"] = np.hstack(G)
+            out["G"] = G
 
 
 class ExpensiveProblem(Problem):
