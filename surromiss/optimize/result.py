@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import json
 import os
-import tempfile
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -77,18 +76,11 @@ class StudyResult:
 
 
 def write_json_atomic(path, obj) -> str:
+    """Write ``obj`` as JSON to ``path`` (temp file, fsync, rename: never half-written); return the path."""
+    from surromiss.repository.files import atomic_write_bytes
+
     path = os.fspath(path)
-    folder = os.path.dirname(os.path.abspath(path))
-    os.makedirs(folder, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=folder, suffix=".tmp")
-    try:
-        with os.fdopen(fd, "w") as fh:
-            json.dump(_jsonable(obj), fh, indent=1)
-        os.chmod(tmp, 0o644)
-        os.replace(tmp, path)
-    finally:
-        if os.path.exists(tmp):
-            os.remove(tmp)
+    atomic_write_bytes(path, json.dumps(_jsonable(obj), indent=1).encode(), overwrite=True)
     return path
 
 
@@ -136,12 +128,13 @@ def verified_front(spec, space, archive, surrogates, history, ref_point=None, ex
     signs = np.array([o.sign for o in spec.objectives])
     predicted = {"F": pred * signs, "F_std": pred_std, "error": err_min * signs, "band": band,
                  "source": source}
+    n_prior = sum(src == "prior" for src in archive.source)
     return StudyResult(
         X=archive.X[idx], F=F[idx] * signs, G=G[idx], predicted=predicted, trusted=trusted,
-        history=history, n_evaluations=sum(src != "prior" for src in archive.source), variable_names=space.names,
+        history=history, n_evaluations=len(archive) - n_prior, variable_names=space.names,
         objective_names=tuple(o.name for o in spec.objectives),
         constraint_names=tuple(str(c) for c in spec.numeric_constraints),
-        ref_point=ref_point, extra=dict(extra or {}, n_prior=sum(src == "prior" for src in archive.source)),
+        ref_point=ref_point, extra=dict(extra or {}, n_prior=n_prior),
         archive=archive,
     )
 
