@@ -174,7 +174,7 @@ def _prior_samples(repo, ref, spec, study_function, space):
 
     try:
         ss = repo.sample_set(ref)
-    except (StoreError, KeyError, LookupError) as exc:
+    except (StoreError, LookupError) as exc:
         raise ConfigError(f"--from-doe {ref}: {exc}") from None
     names = list(ss.manifest["design_space"]["names"])
     if names != list(space.names):

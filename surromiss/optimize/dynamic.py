@@ -213,11 +213,11 @@ class DynamicStudy(StudyBase):
             U_cand = np.vstack([U_cand, U_pol[improved]])
         p = self.surrogates_.predict(U_cand)
         mu, sd = p["F"], p["F_std"]
-        mu = np.maximum(mu, objective_floors(F, self._U()))  # an overshoot below a floor is no gain
+        U_all = self._U()
+        mu = np.maximum(mu, objective_floors(F, U_all))  # an overshoot below a floor is no gain
         scale = lambda A: (A - lo) / span  # noqa: E731
         ref = np.full(F.shape[1], 1.1)
         pof = self._pof(p)
-        U_all = self._U()
         front_n = scale(front) if np.isfinite(front).all() else np.zeros((0, F.shape[1]))
         n_spread = min(self.n_spread_, q) if self.spec_.n_obj > 1 and np.isfinite(front).all() else 0
         picked = greedy_hvi(scale(mu), front_n, ref, min(self.n_exploit_, q - n_spread), weights=pof,

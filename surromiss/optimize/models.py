@@ -137,9 +137,10 @@ class GPModel(RegressorMixin, BaseEstimator):
 class _FastMatern:
     """The fitted ``ConstantKernel * Matern (+ WhiteKernel)`` predictor, without sklearn's overhead.
 
-    Same numbers as ``GaussianProcessRegressor.predict`` (tested to 1e-10), about twice as fast
-    on the studies' sizes: the squared distances come from one matrix product and the kernel
-    object tree is not walked at every call (NSGA-II and the polishing call it thousands of times).
+    Same numbers as ``GaussianProcessRegressor.predict`` (tested to 1e-9) without its input
+    validation and kernel-object calls at every prediction (NSGA-II and the polishing predict
+    thousands of times per iteration; in a profile of C2DTLZ2 that overhead was about a third of
+    the predictions' time). The squared distances come from one matrix product.
     """
 
     def __init__(self, gp, const, length_scale, nu, noise):
