@@ -9,6 +9,12 @@ was; ``--no-ref`` adds a run without it (the study then sets its own box, see Dy
 
 Run:  .venv/bin/python benchmarks/bench_sbo.py [--seeds 0 1 2] [--problems zdt1 zdt2 dtlz2 c2dtlz2]
 Writes benchmarks/results/sbo.json.
+
+``--baseline REV`` also runs the study of the library at git revision REV (exported to a temporary
+folder, run in a subprocess with that folder first on ``sys.path``), problem by problem in the same
+run, and reports the hypervolume differences and the CPU-time ratios (this tree / REV):
+  .venv/bin/python benchmarks/bench_sbo.py --sbo-only --budget 100 --baseline e8d76a7 \
+      --out benchmarks/results/sbo_vs_e8d76a7.json
 """
 
 from __future__ import annotations
@@ -17,6 +23,9 @@ import argparse
 import json
 import os
 import platform
+import subprocess
+import sys
+import tempfile
 import time
 
 import numpy as np
@@ -25,9 +34,6 @@ from pymoo.optimize import minimize
 from pymoo.problems import get_problem
 
 from surromiss.optimize import DynamicStudy, hypervolume
-from surromiss.optimize.evaluation import Archive, ExpensiveFunction
-from surromiss.optimize.problems import ExpensiveProblem
-from surromiss.optimize.spec import DesignSpace, make_spec
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 TARGETS = {"zdt1": 0.98, "zdt2": 0.95, "dtlz2": 0.88}
@@ -76,21 +82,24 @@ def front_hv(values, p, n, hv_true):
 
 def run_sbo(p, hv_true, seed, budget, use_ref=True, **study_kw):
     objectives, constraints = names(p)
-    t = time.perf_counter()
+    t, cpu = time.perf_counter(), time.process_time()
     if use_ref:
         study_kw.setdefault("ref_point", [1.1] * p.n_obj)
     study = DynamicStudy(as_function(p), (p.xl, p.xu), objectives, constraints, budget=budget,
                          vectorized=True, seed=seed, **study_kw)
     res = study.run()
     total = time.perf_counter() - t
+    cpu = time.process_time() - cpu
     t100 = next((h["elapsed_s"] for h in res.history if h["n_true_evals"] >= 100), total)
     vals = study.archive_.values
     return {"hv_100": front_hv(vals, p, 100, hv_true), "hv_200": front_hv(vals, p, budget, hv_true),
-            "time_100_s": t100, "time_200_s": total, "n_evaluations": res.n_evaluations,
+            "time_100_s": t100, "time_200_s": total, "cpu_s": cpu, "n_evaluations": res.n_evaluations,
             "front_size": len(res.X), "trusted_fraction": float(np.mean(res.trusted)) if len(res.X) else 0.0}
 
 
 def run_nsga2(p, hv_true, seed, budget, pop_size=20, **_):
+    from surromiss.optimize import Archive, DesignSpace, ExpensiveFunction, ExpensiveProblem, make_spec
+
     objectives, constraints = names(p)
     space = DesignSpace.from_bounds(p.xl, p.xu)
     spec = make_spec(objectives, constraints)
@@ -113,7 +122,11 @@ def main(argv=None):
                     help="DynamicStudy settings to try, e.g. --set n_exploit=10 kappa=1.0")
     ap.add_argument("--sbo-only", action="store_true", help="skip the NSGA-II baseline")
     ap.add_argument("--no-ref", action="store_true", help="also run the study without the reference point")
+    ap.add_argument("--baseline", metavar="REV",
+                    help="also run the study of git revision REV, problem by problem in the same run")
     args = ap.parse_args(argv)
+    if args.baseline:
+        return compare_with(args.baseline, args)
     study_kw = {k: json.loads(v) for k, v in (item.split("=", 1) for item in args.set)}
     rows, summary = [], {}
     for name in args.problems:
@@ -156,6 +169,59 @@ def main(argv=None):
         json.dump({"machine": {"python": platform.python_version(), "cpus": os.cpu_count()},
                    "budget": args.budget, "seeds": args.seeds, "study_settings": study_kw, "reference_point": 1.1,
                    "summary": summary, "runs": rows}, fh, indent=1)
+    print(f"wrote {args.out}")
+    return 0
+
+
+def _export(rev, folder):
+    """The tracked files of git revision ``rev`` written into ``folder``."""
+    root = subprocess.run(["git", "rev-parse", "--show-toplevel"], cwd=HERE, capture_output=True, text=True,
+                          check=True).stdout.strip()
+    sha = subprocess.run(["git", "rev-parse", rev], cwd=root, capture_output=True, text=True,
+                         check=True).stdout.strip()
+    archive = subprocess.run(["git", "archive", sha], cwd=root, capture_output=True, check=True).stdout
+    subprocess.run(["tar", "-x", "-C", folder], input=archive, check=True)
+    return sha
+
+
+def compare_with(rev, args):
+    """Study of this tree and of ``rev`` on the same problems and seeds, problem by problem."""
+    seeds = [str(s) for s in args.seeds]
+    settings = [f"--set"] + list(args.set) if args.set else []
+    rows, summary = [], {}
+    with tempfile.TemporaryDirectory() as tmp:
+        old_tree = os.path.join(tmp, "tree")
+        os.makedirs(old_tree)
+        sha = _export(rev, old_tree)
+        env = dict(os.environ, PYTHONPATH=old_tree)
+        for name in args.problems:
+            for label, run_env in (("baseline", env), ("current", None)):
+                out = os.path.join(tmp, f"{name}_{label}.json")
+                cmd = [sys.executable, os.path.abspath(__file__), "--sbo-only", "--budget", str(args.budget),
+                       "--problems", name, "--seeds", *seeds, "--out", out, *settings]
+                subprocess.run(cmd, env=run_env, check=True)
+                with open(out) as fh:
+                    runs = json.load(fh)["runs"]
+                for r in runs:
+                    r["tree"] = label
+                rows += runs
+            s = {}
+            for label in ("baseline", "current"):
+                sel = [r for r in rows if r["problem"] == name and r["tree"] == label]
+                s[label] = {k: float(np.mean([r[k] for r in sel])) for k in ("hv_100", "cpu_s", "time_200_s")}
+                s[label]["hv_100_min"] = float(np.min([r["hv_100"] for r in sel]))
+            s["cpu_ratio_current_over_baseline"] = s["current"]["cpu_s"] / s["baseline"]["cpu_s"]
+            s["hv_100_difference"] = s["current"]["hv_100"] - s["baseline"]["hv_100"]
+            summary[name] = s
+            print(f"{name:8s} HV@100 baseline {s['baseline']['hv_100']:.4f}  current {s['current']['hv_100']:.4f}  "
+                  f"CPU/run {s['baseline']['cpu_s']:.1f} s -> {s['current']['cpu_s']:.1f} s  "
+                  f"(ratio {s['cpu_ratio_current_over_baseline']:.2f})", flush=True)
+    os.makedirs(os.path.dirname(args.out), exist_ok=True)
+    with open(args.out, "w") as fh:
+        json.dump({"machine": {"python": platform.python_version(), "cpus": os.cpu_count()},
+                   "baseline": {"rev": rev, "sha": sha}, "budget": args.budget, "seeds": args.seeds,
+                   "study_settings": args.set, "reference_point": 1.1, "summary": summary, "runs": rows},
+                  fh, indent=1)
     print(f"wrote {args.out}")
     return 0
 
