@@ -100,10 +100,14 @@ def test_constant_and_profile_trim_lines():
     out = FQA()(_inputs(**{"configuration.fqa.trim_line": "constant", "configuration.fqa.alpha_constant": R(40.0)}))
     np.testing.assert_allclose(out["trim_line"].alpha, R(40.0))
     prof = FQA()(_inputs(**{"configuration.fqa.trim_line": "profile", "configuration.fqa.profile_mach": (5, 25),
-                            "configuration.fqa.profile_alpha": (30, "40 deg")}))
+                            "configuration.fqa.profile_alpha": (R(30.0), R(40.0))}))
     assert prof["trim_line"].alpha_at(15.0) == pytest.approx(R(35.0))
     with pytest.raises(ConfigError, match="alpha_constant"):
         FQA()(_inputs(**{"configuration.fqa.trim_line": "constant"}))
+    # the discipline reads SI values only: units are parsed by the mission file, not here
+    with pytest.raises(ConfigError, match="'profile_alpha' setting of FQA must be a list of numbers"):
+        FQA()(_inputs(**{"configuration.fqa.trim_line": "profile", "configuration.fqa.profile_mach": (5, 25),
+                         "configuration.fqa.profile_alpha": (30, "40 deg")}))
 
 
 def test_trim_line_request_moves_alpha_inside_corridor():
@@ -130,7 +134,7 @@ def test_trim_line_interpolation_is_linear_and_clamped():
 def test_bad_settings_raise():
     with pytest.raises(ConfigError, match="smoothing"):
         FQA(smoothing=0)
-    with pytest.raises(ConfigError, match="'min_corridor_width' parameter of FQA must be an angle"):
+    with pytest.raises(ConfigError, match=r"'min_corridor_width' setting of FQA must be an angle in \[0 deg, 180 deg\)"):
         FQA(min_corridor_width=-0.1)
     with pytest.raises(ConfigError, match="deflection_min"):
         trim(_linear_db(), 5.0, 0.1, R(10), R(-10))

@@ -13,6 +13,8 @@ discipline produces come from the mission (its parameters, by dotted path, e.g.
 
 from __future__ import annotations
 
+import dataclasses
+import functools
 import logging
 import time
 from dataclasses import dataclass
@@ -49,13 +51,45 @@ class Variable:
 class Discipline:
     """Base class of the MDA's disciplines.
 
-    Subclasses set ``name``, ``inputs``, ``outputs`` and implement :meth:`compute`.
-    Settings are keyword arguments of ``__init__`` stored as attributes (no hidden state).
+    Subclasses set ``name``, ``inputs``, ``outputs`` and implement :meth:`compute`. A
+    discipline with settings sets ``Settings`` to its
+    :class:`~surromiss.disciplines.settings.Settings` dataclass: its keys
+    ``configuration.<section>.<name>`` are added to ``inputs`` (a DOE may vary them), the
+    constructor takes them as keywords (``FQA(n_alpha=31)``, or ``settings=FQASettings(...)``)
+    and ``compute`` reads :meth:`settings_for` (the inputs' values over the constructor's).
     """
 
     name: ClassVar[str] = "discipline"
     inputs: ClassVar[tuple[Variable, ...]] = ()
     outputs: ClassVar[tuple[Variable, ...]] = ()
+    Settings: ClassVar[type | None] = None
+
+    def __init_subclass__(cls, **kwargs):
+        super().__init_subclass__(**kwargs)
+        if cls.Settings is not None:
+            have = {v.name for v in cls.inputs}
+            cls.inputs = tuple(cls.inputs) + tuple(v for v in cls.Settings.input_variables() if v.name not in have)
+
+    def __init__(self, settings=None, **overrides):
+        if self.Settings is None:
+            if settings is not None or overrides:
+                raise TypeError(f"{type(self).__name__} has no settings, got {settings or overrides!r}")
+            return
+        base = self.Settings() if settings is None else settings
+        if not isinstance(base, self.Settings):
+            raise TypeError(f"settings of {type(self).__name__} must be a {self.Settings.__name__}, "
+                            f"got {type(base).__name__}")
+        self.settings = dataclasses.replace(base, **overrides) if overrides else base
+
+    def settings_for(self, inputs: Mapping[str, Any]):
+        """The validated settings of one evaluation: ``inputs``' ``configuration.<section>.*`` over ``self.settings``."""
+        return self.Settings.from_inputs(inputs, self.settings)
+
+    @staticmethod
+    def parameter(inputs: Mapping[str, Any], path: str):
+        """A mission parameter from ``inputs``, else its default declared in the mission schema."""
+        value = inputs.get(path)
+        return schema_default(path) if value is None else value
 
     def compute(self, inputs: Mapping[str, Any]) -> dict[str, Any]:  # pragma: no cover - interface
         raise NotImplementedError
@@ -85,3 +119,18 @@ class Discipline:
 
     def __repr__(self) -> str:
         return f"{type(self).__name__}()"
+
+
+@functools.lru_cache(maxsize=None)
+def schema_default(path: str):
+    """The default declared for a mission parameter (``None`` when it has none)."""
+    from surromiss.mission.schema import Field, schema
+
+    node = schema()
+    for part in path.split("."):
+        if not isinstance(node, dict) or part not in node:
+            raise KeyError(f"{path!r} is not a parameter of the mission schema")
+        node = node[part]
+    if not isinstance(node, Field):
+        raise KeyError(f"{path!r} is a table of the mission schema, not a parameter")
+    return node.default

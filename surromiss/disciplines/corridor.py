@@ -31,10 +31,12 @@ from __future__ import annotations
 
 import logging
 from dataclasses import dataclass, field
+from typing import ClassVar
 
 import numpy as np
 
 from surromiss.disciplines.base import Discipline, Variable
+from surromiss.disciplines.settings import Settings, setting
 from surromiss.environment import Planet, environment_from_mission
 from surromiss.flight.loads import HEAT_FLUX_CONSTANT, HEAT_FLUX_EXPONENT
 from surromiss.flight.roots import NO_SIGN_CHANGE_NEGATIVE, NO_SIGN_CHANGE_POSITIVE, bracketed_roots
@@ -428,26 +430,38 @@ ENVIRONMENT_INPUTS = (
 environment_from_inputs = environment_from_mission
 
 
-def _opt(inputs, key, default):
-    v = inputs.get(key)
-    return default if v is None else v
+@dataclass(frozen=True)
+class CorridorSettings(Settings):
+    """``configuration.corridor``: the entry-corridor model (paper Section IV.D)."""
+
+    section: ClassVar[str] = "corridor"
+    owner: ClassVar[str] = "EC"
+
+    n_energy: int = setting(200, low=2, doc="energy levels from entry to TAEM")
+    independent: str = setting("energy", choices=("energy", "velocity"), doc="independent variable")
+    lower_bound: str = setting("equilibrium_glide", choices=("equilibrium_glide", "fpa_tracking"),
+                               doc="lower-bound model")
+    fpa_gain: float = setting(1e-6, low=0.0, low_open=True,
+                              doc="K_gamma of the flight-path-angle tracking glide [1/(m^2/s^2)]")
+    fpa_reference: float = setting(0.0, unit="rad", low=-0.5 * np.pi, high=0.5 * np.pi,
+                                   doc="reference flight-path angle of the tracking glide")
+    terminal_velocity: bool = setting(False, doc="use W = D (terminal velocity) instead of equilibrium glide "
+                                                 "for low-lift vehicles")
+    request_margin: float = setting(0.05, low=0.0, doc="relative margin of the C_L and L/D asked of FQA when the "
+                                                       "corridor is closed")
+    n_fpa: int = setting(24, low=4, doc="entry flight-path angles of the first sweep of the initial-FPA search "
+                                        "(when the FPA is absent)")
 
 
 class EntryCorridorDiscipline(Discipline):
     """EC: entry corridor, initial flight-path angle and the trim-line request for FQA.
 
-    Settings (``__init__`` keywords) are numerical only; the configuration table
-    ``configuration.corridor`` arrives as optional inputs so that DOE can vary it.
-
-    Parameters
-    ----------
-    request_margin : float
-        Relative margin of the :class:`OpeningRequirement` minima (>= 0).
-    n_fpa : int
-        Flight-path angles of the first sweep of the initial-FPA search (>= 4).
+    Settings: :class:`CorridorSettings` (constructor keywords, or ``configuration.corridor``,
+    which arrives as optional inputs so that DOE can vary it).
     """
 
     name = "EC"
+    Settings = CorridorSettings
     inputs = (
         Variable("trim_line", "object", (), "trim line from FQA (coefficients_at, alpha_at)"),
         Variable("aero_database", "object", (), "AEDB, for the trim-line request's alpha target", optional=True),
@@ -464,14 +478,6 @@ class EntryCorridorDiscipline(Discipline):
         Variable("mission.constraints.max_heat_flux", "W/m^2"),
         Variable("mission.constraints.max_load_factor", "-"),
         *ENVIRONMENT_INPUTS,
-        Variable("configuration.corridor.n_energy", "-", optional=True),
-        Variable("configuration.corridor.independent", "-", optional=True),
-        Variable("configuration.corridor.lower_bound", "-", optional=True),
-        Variable("configuration.corridor.fpa_gain", "1/(m^2/s^2)", optional=True),
-        Variable("configuration.corridor.fpa_reference", "rad", optional=True),
-        Variable("configuration.corridor.terminal_velocity", "-", optional=True),
-        Variable("configuration.corridor.request_margin", "-", optional=True),
-        Variable("configuration.corridor.n_fpa", "-", optional=True),
         Variable("configuration.fqa.alpha_min", "rad", optional=True),
         Variable("configuration.fqa.alpha_max", "rad", optional=True),
     )
@@ -487,19 +493,9 @@ class EntryCorridorDiscipline(Discipline):
         Variable("corridor_reason", "-", (), "why the corridor is closed ('' when open)"),
     )
 
-    def __init__(self, request_margin: float = 0.05, n_fpa: int = 24):
-        self.request_margin = request_margin
-        self.n_fpa = n_fpa
-
-    def _validate(self):
-        if not (isinstance(self.request_margin, (int, float)) and self.request_margin >= 0):
-            raise ValueError("The 'request_margin' parameter of EntryCorridorDiscipline must be a float >= 0, "
-                             f"got {self.request_margin!r}.")
-        if not isinstance(self.n_fpa, (int, np.integer)) or self.n_fpa < 4:
-            raise ValueError(f"The 'n_fpa' parameter of EntryCorridorDiscipline must be an int >= 4, got {self.n_fpa!r}.")
-
     def compute(self, inputs):
-        self._validate()
+        cfg = self.settings_for(inputs)
+        par = lambda path: self.parameter(inputs, path)  # noqa: E731
         atmosphere, planet = environment_from_inputs(inputs)
         atm = AtmosphereTable(atmosphere)
         vehicle = Vehicle(float(inputs["mass"]), float(inputs["reference_area"]),
@@ -519,32 +515,30 @@ class EntryCorridorDiscipline(Discipline):
             from surromiss.flight.entry import initial_fpa_range
 
             rng = initial_fpa_range(vehicle, limits, tab, atm, planet, h0, v0, final_altitude=h1,
-                                    final_velocity=v1, n=int(_opt(inputs, "configuration.corridor.n_fpa", self.n_fpa)),
-                                    latitude=_opt(inputs, "mission.entry.latitude", 0.0),
-                                    heading=_opt(inputs, "mission.entry.heading", np.pi / 4))
+                                    final_velocity=v1, n=cfg.n_fpa,
+                                    latitude=par("mission.entry.latitude"),
+                                    heading=par("mission.entry.heading"))
             fpa_range = np.array([rng.load_limit, rng.skip_limit])
             fpa = rng.recommended
-        lower = _opt(inputs, "configuration.corridor.lower_bound", "equilibrium_glide")
+        lower = cfg.lower_bound
         tracking = None
         if lower == "fpa_tracking":
             tracking = {"entry_altitude": h0, "entry_velocity": v0,
                         "entry_fpa": float(fpa) if np.isfinite(fpa) else -np.radians(1.0),
-                        "latitude": _opt(inputs, "mission.entry.latitude", 0.0),
-                        "longitude": _opt(inputs, "mission.entry.longitude", 0.0),
-                        "heading": _opt(inputs, "mission.entry.heading", np.pi / 4),
-                        "gain": _opt(inputs, "configuration.corridor.fpa_gain", 1e-6),
-                        "reference_fpa": _opt(inputs, "configuration.corridor.fpa_reference", 0.0)}
+                        "latitude": par("mission.entry.latitude"),
+                        "longitude": par("mission.entry.longitude"),
+                        "heading": par("mission.entry.heading"),
+                        "gain": cfg.fpa_gain,
+                        "reference_fpa": cfg.fpa_reference}
         corridor = entry_corridor(vehicle, limits, tab, atm, planet, h0, v0, h1, v1,
-                                  n_levels=int(_opt(inputs, "configuration.corridor.n_energy", 200)),
-                                  independent=_opt(inputs, "configuration.corridor.independent", "energy"),
-                                  terminal_velocity=bool(_opt(inputs, "configuration.corridor.terminal_velocity", False)),
+                                  n_levels=cfg.n_energy,
+                                  independent=cfg.independent,
+                                  terminal_velocity=cfg.terminal_velocity,
                                   lower_bound=lower, fpa_tracking=tracking)
         need = opening_requirement(corridor, vehicle, limits, planet, atm, inputs.get("aero_database"),
                                     getattr(trim, "alpha_at", None),
-                                    (_opt(inputs, "configuration.fqa.alpha_min", 0.0),
-                                     _opt(inputs, "configuration.fqa.alpha_max", np.radians(45.0))),
-                                    margin=float(_opt(inputs, "configuration.corridor.request_margin",
-                                                      self.request_margin)))
+                                    (par("configuration.fqa.alpha_min"), par("configuration.fqa.alpha_max")),
+                                    margin=cfg.request_margin)
         request = None if need is None else need.to_fqa_request(trim)
         if request is None and "request" in str(getattr(trim, "mode", "")):
             # The line FQA flies was moved on an earlier request and opens the corridor: keep

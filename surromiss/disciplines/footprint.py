@@ -23,13 +23,15 @@ both signs are integrated in one batch with energy as the independent variable.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import ClassVar
 
 import numpy as np
 from scipy.interpolate import CubicSpline
 from scipy.ndimage import gaussian_filter1d
 
 from surromiss.disciplines.base import Discipline, Variable
-from surromiss.disciplines.corridor import ENVIRONMENT_INPUTS, _opt, environment_from_inputs
+from surromiss.disciplines.corridor import ENVIRONMENT_INPUTS, environment_from_inputs
+from surromiss.disciplines.settings import Settings, setting
 from surromiss.flight.eom import derivatives
 from surromiss.flight.integrate import Event, integrate_batch
 from surromiss.flight.tables import AtmosphereTable, TrimmedAero
@@ -382,19 +384,39 @@ def evaluate_footprint(corridor, aero, mass, reference_area, atmosphere, planet,
                      time, fin[:, 0].reshape(2, n), fin[:, 3].reshape(2, n), e0, e1, e_c)
 
 
+@dataclass(frozen=True)
+class FootprintSettings(Settings):
+    """``configuration.footprint``: the EAGLE footprint estimation (paper Section IV.E)."""
+
+    section: ClassVar[str] = "footprint"
+    owner: ClassVar[str] = "FE"
+
+    n_profiles: int = setting(11, low=2, doc="drag profiles spanning the corridor (the paper uses 11)")
+    drag_gain: float = setting(1.0, low=0.0, doc="feedback gain on drag error (multiplies tracking_frequency)")
+    damping: float = setting(0.7, low=0.0, doc="damping ratio of the drag-tracking loop")
+    tracking_frequency: float = setting(0.05, unit="rad/s", low=0.0, low_open=True,
+                                        doc="natural frequency of the drag-tracking loop before drag_gain")
+    max_time: float = setting(4000.0, unit="s", low=0.0, low_open=True, doc="integration time limit")
+    n_steps: int = setting(250, low=50, doc="RK4 steps in energy from the capture point to TAEM")
+    capture_fraction: float = setting(0.25, low=0.0, high=1.0, low_open=True,
+                                      doc="longest common lift-up descent, as a fraction of the energy range")
+    blend_fraction: float = setting(0.12, low=0.0, high=1.0, low_open=True,
+                                    doc="energy fraction over which the references blend into the profiles")
+    final_fraction: float = setting(0.1, low=0.0, high=1.0, low_open=True,
+                                    doc="energy fraction over which the profiles blend into the TAEM drag")
+    smoothing: float = setting(0.02, low=0.0, low_open=True,
+                               doc="width (fraction of the levels) of the smoothing where the active constraint "
+                                   "changes")
+
+
 class FootprintDiscipline(Discipline):
     """FE: the landing footprint from drag profiles across the entry corridor (EAGLE).
 
-    Parameters
-    ----------
-    n_steps : int
-        RK4 steps in energy from entry to TAEM (>= 50) when ``configuration.footprint.n_steps``
-        is not given.
-    tracking_frequency : float
-        Natural frequency [rad/s] of the drag-tracking loop before ``configuration.footprint.drag_gain``.
+    Settings: :class:`FootprintSettings` (constructor keywords, or ``configuration.footprint``).
     """
 
     name = "FE"
+    Settings = FootprintSettings
     inputs = (
         Variable("corridor", "object", (), "EntryCorridor from EC (energy mode)"),
         Variable("trim_line", "object", (), "trim line from FQA"),
@@ -413,15 +435,6 @@ class FootprintDiscipline(Discipline):
         Variable("mission.target.semi_minor", "m", optional=True),
         Variable("mission.target.orientation", "rad", optional=True),
         *ENVIRONMENT_INPUTS,
-        Variable("configuration.footprint.n_profiles", "-", optional=True),
-        Variable("configuration.footprint.drag_gain", "-", optional=True),
-        Variable("configuration.footprint.damping", "-", optional=True),
-        Variable("configuration.footprint.max_time", "s", optional=True),
-        Variable("configuration.footprint.n_steps", "-", optional=True),
-        Variable("configuration.footprint.capture_fraction", "-", optional=True),
-        Variable("configuration.footprint.blend_fraction", "-", optional=True),
-        Variable("configuration.footprint.final_fraction", "-", optional=True),
-        Variable("configuration.footprint.smoothing", "-", optional=True),
     )
     outputs = (
         Variable("footprint", "object", (), "Footprint (end points, polygon, bank profiles)"),
@@ -430,16 +443,9 @@ class FootprintDiscipline(Discipline):
         Variable("footprint_ok", "-"), Variable("footprint_reason", "-"),
     )
 
-    def __init__(self, n_steps: int = 250, tracking_frequency: float = 0.05):
-        self.n_steps = n_steps
-        self.tracking_frequency = tracking_frequency
-
     def compute(self, inputs):
-        if not isinstance(self.n_steps, (int, np.integer)) or self.n_steps < 50:
-            raise ValueError(f"The 'n_steps' parameter of FootprintDiscipline must be an int >= 50, got {self.n_steps!r}.")
-        if not self.tracking_frequency > 0:
-            raise ValueError("The 'tracking_frequency' parameter of FootprintDiscipline must be > 0, "
-                             f"got {self.tracking_frequency!r}.")
+        cfg = self.settings_for(inputs)
+        par = lambda path: float(self.parameter(inputs, path))  # noqa: E731
         corridor = inputs["corridor"]
         fpa = inputs["entry_flight_path_angle"]
         if corridor is not None and corridor.independent != "energy":
@@ -449,26 +455,20 @@ class FootprintDiscipline(Discipline):
                                                           else "no entry flight-path angle")
             return self._fail(why)
         atmosphere, planet = environment_from_inputs(inputs)
-        n_prof = int(_opt(inputs, "configuration.footprint.n_profiles", 11))
-        gains = TrackingGains(self.tracking_frequency * float(_opt(inputs, "configuration.footprint.drag_gain", 1.0)),
-                              float(_opt(inputs, "configuration.footprint.damping", 0.7)))
-        lat0 = float(_opt(inputs, "mission.entry.latitude", 0.0))
-        lon0 = float(_opt(inputs, "mission.entry.longitude", 0.0))
+        gains = TrackingGains(cfg.tracking_frequency * cfg.drag_gain, cfg.damping)
+        lat0, lon0 = par("mission.entry.latitude"), par("mission.entry.longitude")
         try:
             fp = evaluate_footprint(corridor, inputs["trim_line"], float(inputs["mass"]), float(inputs["reference_area"]),
                                     atmosphere, planet, entry_altitude=float(inputs["mission.entry.altitude"]),
                                     entry_velocity=float(inputs["mission.entry.velocity"]), entry_fpa=float(fpa),
                                     latitude=lat0, longitude=lon0,
-                                    heading=float(_opt(inputs, "mission.entry.heading", np.pi / 4)),
+                                    heading=par("mission.entry.heading"),
                                     final_altitude=float(inputs["mission.final.altitude"]),
-                                    final_velocity=float(inputs["mission.final.velocity"]), n_profiles=n_prof,
-                                    min_bank=float(_opt(inputs, "mission.constraints.min_bank", 0.0)),
-                                    max_bank=float(_opt(inputs, "mission.constraints.max_bank", np.pi / 2)),
-                                    gains=gains, n_steps=int(_opt(inputs, "configuration.footprint.n_steps", self.n_steps)),
-                                    capture_fraction=float(_opt(inputs, "configuration.footprint.capture_fraction", 0.25)),
-                                    blend_fraction=float(_opt(inputs, "configuration.footprint.blend_fraction", 0.12)),
-                                    final_fraction=float(_opt(inputs, "configuration.footprint.final_fraction", 0.1)),
-                                    smoothing=float(_opt(inputs, "configuration.footprint.smoothing", 0.02)))
+                                    final_velocity=float(inputs["mission.final.velocity"]), n_profiles=cfg.n_profiles,
+                                    min_bank=par("mission.constraints.min_bank"), max_bank=par("mission.constraints.max_bank"),
+                                    gains=gains, n_steps=cfg.n_steps, capture_fraction=cfg.capture_fraction,
+                                    blend_fraction=cfg.blend_fraction, final_fraction=cfg.final_fraction,
+                                    smoothing=cfg.smoothing)
         except FloatingPointError as exc:  # pragma: no cover - numerical breakdown is an outcome
             return self._fail(f"integration failed: {exc}")
         reasons = []
@@ -478,7 +478,7 @@ class FootprintDiscipline(Discipline):
         miss = np.nanmax(np.abs(fp.final_altitude - h_f))
         if miss > 0.1 * h_f:
             reasons.append(f"TAEM altitude missed by up to {miss / 1e3:.1f} km")
-        t_max = float(_opt(inputs, "configuration.footprint.max_time", 4000.0))
+        t_max = cfg.max_time
         if np.nanmax(fp.time) > t_max:
             reasons.append(f"flight time exceeds {t_max:g} s")
         if fp.area <= 0:
@@ -487,9 +487,8 @@ class FootprintDiscipline(Discipline):
         dist = float("nan")
         if tlat is not None and tlon is not None:
             dist = ellipse_distance(fp.polygon_lat, fp.polygon_lon, float(tlat), float(tlon),
-                                    float(_opt(inputs, "mission.target.semi_major", 0.0)),
-                                    float(_opt(inputs, "mission.target.semi_minor", 0.0)),
-                                    float(_opt(inputs, "mission.target.orientation", 0.0)), planet.radius)
+                                    par("mission.target.semi_major"), par("mission.target.semi_minor"),
+                                    par("mission.target.orientation"), planet.radius)
         return {"footprint": fp, "footprint_area": fp.area, "max_crossrange": fp.max_crossrange,
                 "downrange_span": fp.downrange_span, "target_distance": dist, "footprint_ok": not reasons,
                 "footprint_reason": "; ".join(reasons)}

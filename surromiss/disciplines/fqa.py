@@ -43,18 +43,19 @@ from __future__ import annotations
 
 import logging
 from dataclasses import dataclass, field
-from typing import Any, Mapping
+from typing import Any, ClassVar, Mapping
 
 import numpy as np
 
 from surromiss.disciplines.aero.database import AeroDatabase
 from surromiss.disciplines.base import Discipline, Variable
+from surromiss.disciplines.settings import Settings, setting
 from surromiss.disciplines.trim import CorridorEdges, TrimMap, trim, trim_map
 from surromiss.errors import ConfigError
 
 log = logging.getLogger(__name__)
 
-__all__ = ["FQA", "CorridorEdges", "TrimLine", "TrimLineRequest", "TrimMap", "trim", "trim_map", "select_trim_line"]
+__all__ = ["FQA", "FQASettings", "CorridorEdges", "TrimLine", "TrimLineRequest", "TrimMap", "trim", "trim_map", "select_trim_line"]
 
 
 # ----------------------------------------------------------------------- trim line
@@ -249,44 +250,31 @@ def _max_cl_alpha(tmap: TrimMap) -> np.ndarray:
     return best_a
 
 
-def select_trim_line(tmap: TrimMap, mode: str = "max_cl", *, alpha_margin: float = 0.0, smoothing: int = 5,
-                     alpha_constant=None, profile_mach=None, profile_alpha=None,
-                     min_corridor_width: float = np.radians(1.0)) -> np.ndarray:
+def select_trim_line(tmap: TrimMap, settings: "FQASettings | None" = None) -> np.ndarray:
     """Alpha of the trim line at each Mach of ``tmap.mach_grid`` [rad] (before any request).
 
+    ``settings.trim_line`` (an :class:`FQASettings`, default ``FQASettings()``) chooses:
     ``max_cl``: per Mach, the alpha of maximum trimmed CL in the corridor minus ``alpha_margin``;
     each Mach row weighted by its corridor's width over ``min_corridor_width`` (at most 1), rows
     with less than 1 taking the rest from their neighbours (:func:`_fill`); averaged over
     ``smoothing`` Mach points; then moved into the corridor by the same weight. A corridor narrower than
     ``min_corridor_width`` thus holds the line only partly, and the line moves continuously as
     corridors open and close (``min_corridor_width = 0``: the line jumps to a corridor as soon as
-    one exists).
+    one exists). ``constant``: ``alpha_constant``; ``profile``: ``profile_alpha`` over ``profile_mach``.
     """
+    s = FQASettings() if settings is None else settings
     a = tmap.alpha_grid
-    if mode == "max_cl":
-        weight = _row_weights(tmap, min_corridor_width)
+    if s.trim_line == "max_cl":
+        weight = _row_weights(tmap, s.min_corridor_width)
         if not np.any(weight > 0):
-            return np.full(tmap.mach_grid.shape, np.clip(a[-1] - float(alpha_margin), a[0], a[-1]))
-        raw = np.clip(_max_cl_alpha(tmap) - float(alpha_margin), a[0], a[-1])
-        return _into_corridor(_moving_average(_fill(raw, weight), int(smoothing)), tmap, weight)
-    if mode == "constant":
-        if alpha_constant is None:
-            raise ConfigError("configuration.fqa.alpha_constant is required when trim_line = 'constant'",
-                              key="configuration.fqa.alpha_constant")
-        return np.full(tmap.mach_grid.shape, float(alpha_constant))
-    if mode == "profile":
-        if profile_mach is None or profile_alpha is None:
-            raise ConfigError("configuration.fqa.profile_mach and profile_alpha are required when "
-                              "trim_line = 'profile'", key="configuration.fqa.profile_mach")
-        pm = np.asarray(profile_mach, dtype=float)
-        pa = np.asarray(profile_alpha, dtype=float)
-        if pm.shape != pa.shape or pm.ndim != 1 or pm.size < 1:
-            raise ConfigError("configuration.fqa.profile_mach and profile_alpha must be lists of equal length",
-                              key="configuration.fqa.profile_mach")
-        order = np.argsort(pm)
-        return np.interp(tmap.mach_grid, pm[order], pa[order])
-    raise ConfigError(f"configuration.fqa.trim_line must be 'max_cl', 'constant' or 'profile', got {mode!r}",
-                      key="configuration.fqa.trim_line")
+            return np.full(tmap.mach_grid.shape, np.clip(a[-1] - s.alpha_margin, a[0], a[-1]))
+        raw = np.clip(_max_cl_alpha(tmap) - s.alpha_margin, a[0], a[-1])
+        return _into_corridor(_moving_average(_fill(raw, weight), s.smoothing), tmap, weight)
+    if s.trim_line == "constant":
+        return np.full(tmap.mach_grid.shape, s.alpha_constant)
+    pm, pa = np.asarray(s.profile_mach, dtype=float), np.asarray(s.profile_alpha, dtype=float)
+    order = np.argsort(pm)
+    return np.interp(tmap.mach_grid, pm[order], pa[order])
 
 
 def build_trim_line(db: AeroDatabase, tmap: TrimMap, alpha_line, deflection_min, deflection_max,
@@ -298,40 +286,70 @@ def build_trim_line(db: AeroDatabase, tmap: TrimMap, alpha_line, deflection_min,
                     r["static_margin"], valid, mode)
 
 
-def _angles(values, key) -> np.ndarray | None:
-    """A list of angles from a mission file: numbers are degrees; strings carry their unit."""
-    if values is None:
-        return None
-    from surromiss.mission.units import parse_quantity
-
-    out = []
-    for v in values:
-        if isinstance(v, str):
-            out.append(parse_quantity(v, "angle"))
-        elif isinstance(v, (int, float)) and not isinstance(v, bool):
-            out.append(np.radians(v))
-        else:
-            raise ConfigError(f"expected angles (numbers in degrees or strings with units), got {v!r}", key=key)
-    return np.asarray(out, dtype=float)
-
-
 # ---------------------------------------------------------------------- discipline
-_CFG = "configuration.fqa."
+
+
+@dataclass(frozen=True)
+class FQASettings(Settings):
+    """``configuration.fqa``: the FQA grid and the trim-line logic (paper Table 8 for the grid)."""
+
+    section: ClassVar[str] = "fqa"
+    owner: ClassVar[str] = "FQA"
+
+    alpha_min: float = setting(0.0, unit="rad", low=-0.5 * np.pi, high=0.5 * np.pi,
+                               doc="lowest angle of attack of the FQA grid")
+    alpha_max: float = setting(np.radians(45.0), unit="rad", low=-0.5 * np.pi, high=0.5 * np.pi,
+                               doc="highest angle of attack of the FQA grid")
+    n_alpha: int = setting(51, low=2, doc="angle-of-attack grid points")
+    mach_min: float = setting(2.0, low=0.0, low_open=True, doc="lowest Mach number of the FQA grid")
+    mach_max: float = setting(25.0, low=0.0, low_open=True, doc="highest Mach number of the FQA grid")
+    n_mach: int = setting(51, low=2, doc="Mach grid points")
+    trim_line: str = setting("max_cl", choices=("max_cl", "profile", "constant"), doc="trim-line logic")
+    alpha_constant: float = setting(None, kind="float", unit="rad", low=-0.5 * np.pi, high=0.5 * np.pi,
+                                    doc="angle of attack of a constant trim line (trim_line = 'constant')")
+    alpha_margin: float = setting(0.0, unit="rad", low=0.0,
+                                  doc="distance of the trim line below the angle of maximum CL")
+    smoothing: int = setting(5, low=1, doc="moving-average window (Mach grid points) of the max_cl trim line")
+    profile_mach: tuple = setting(None, kind="list", item_unit="-", low=0.0, low_open=True,
+                                  doc="Mach numbers of a user trim line (trim_line = 'profile')")
+    profile_alpha: tuple = setting(None, kind="list", item_unit="rad", low=-0.5 * np.pi, high=0.5 * np.pi,
+                                   doc="angles of attack of a user trim line, one per profile_mach "
+                                       "(each with its unit, e.g. '40 deg')")
+    min_corridor_width: float = setting(np.radians(1.0), unit="rad", low=0.0, high=np.pi, high_open=True,
+                                        doc="corridor width from which a Mach row holds the max_cl trim line "
+                                            "fully (narrower: in proportion; 0: as soon as it exists)")
+
+    def check(self):
+        if not self.alpha_min < self.alpha_max:
+            raise self.fail("alpha_min", "below alpha_max", self.alpha_min)
+        if not self.mach_min < self.mach_max:
+            raise self.fail("mach_min", "below mach_max", self.mach_min)
+        if self.trim_line == "constant" and self.alpha_constant is None:
+            raise self.fail("alpha_constant", "given when trim_line = 'constant'")
+        if self.trim_line == "profile":
+            if self.profile_mach is None or self.profile_alpha is None:
+                raise self.fail("profile_mach", "given, with profile_alpha, when trim_line = 'profile'")
+            if len(self.profile_mach) != len(self.profile_alpha) or not self.profile_mach:
+                raise self.fail("profile_mach", f"a non-empty list as long as profile_alpha "
+                                f"({len(self.profile_alpha)})", self.profile_mach)
+
+    @property
+    def mach_grid(self) -> np.ndarray:
+        return np.linspace(self.mach_min, self.mach_max, self.n_mach)
+
+    @property
+    def alpha_grid(self) -> np.ndarray:
+        return np.linspace(self.alpha_min, self.alpha_max, self.n_alpha)
 
 
 class FQA(Discipline):
     """Flying qualities: trim map, static margin, angle-of-attack corridor, trim line.
 
-    Parameters
-    ----------
-    smoothing : int
-        Window (Mach grid points) of the moving average that smooths the ``max_cl`` trim line.
-    min_corridor_width : float
-        Alpha width [rad] from which a Mach row's corridor holds the trim line fully (narrower:
-        in proportion; see :func:`select_trim_line`). 0: as soon as the corridor exists.
+    Settings: :class:`FQASettings` (keywords of the constructor, or ``configuration.fqa``).
     """
 
     name = "FQA"
+    Settings = FQASettings
     inputs = (
         Variable("aero_database", "object", description="untrimmed AEDB (AeroDatabase)"),
         Variable("system.aerodynamics.deflection_min", "rad", description="minimum control deflection"),
@@ -340,17 +358,6 @@ class FQA(Discipline):
         Variable("system.cog.z", "m", description="z of the centre of gravity (up)", optional=True),
         Variable("system.cog.dx", "m", description="Delta X_cog (aft positive)", optional=True),
         Variable("system.cog.dz", "m", description="Delta Z_cog (up positive)", optional=True),
-        Variable(_CFG + "alpha_min", "rad", description="lowest alpha of the grid"),
-        Variable(_CFG + "alpha_max", "rad", description="highest alpha of the grid"),
-        Variable(_CFG + "n_alpha", "-", description="alpha grid points"),
-        Variable(_CFG + "mach_min", "-", description="lowest Mach of the grid"),
-        Variable(_CFG + "mach_max", "-", description="highest Mach of the grid"),
-        Variable(_CFG + "n_mach", "-", description="Mach grid points"),
-        Variable(_CFG + "trim_line", "-", description="max_cl | constant | profile", optional=True),
-        Variable(_CFG + "alpha_margin", "rad", description="trim line below the max-CL alpha", optional=True),
-        Variable(_CFG + "alpha_constant", "rad", description="alpha of a constant trim line", optional=True),
-        Variable(_CFG + "profile_mach", "-", description="Mach points of a user alpha profile", optional=True),
-        Variable(_CFG + "profile_alpha", "deg", description="alpha of a user profile (degrees)", optional=True),
         Variable("trim_line_request", "object", description="EC's request to move the trim line", optional=True),
     )
     outputs = (
@@ -369,47 +376,27 @@ class FQA(Discipline):
         Variable("fqa_reason", "-", description="why trimmed_ok is False ('' when True)"),
     )
 
-    def __init__(self, *, smoothing: int = 5, min_corridor_width: float = np.radians(1.0)):
-        if isinstance(smoothing, bool) or not isinstance(smoothing, (int, np.integer)) or smoothing < 1:
-            raise ConfigError(f"The 'smoothing' parameter of FQA must be an int >= 1, got {smoothing!r}.")
-        if (isinstance(min_corridor_width, bool) or not isinstance(min_corridor_width, (int, float, np.number))
-                or not 0.0 <= float(min_corridor_width) < np.pi):
-            raise ConfigError("The 'min_corridor_width' parameter of FQA must be an angle in [0, pi) rad, "
-                              f"got {min_corridor_width!r}.")
-        self.smoothing = int(smoothing)
-        self.min_corridor_width = float(min_corridor_width)
-
-    @classmethod
-    def from_mission(cls, spec) -> "FQA":
-        nominal = spec.nominal()
-        return cls(**{k: nominal[_CFG + k] for k in ("smoothing", "min_corridor_width")
-                      if nominal.get(_CFG + k) is not None})
-
     def compute(self, inputs):
         db = inputs["aero_database"]
         if not isinstance(db, AeroDatabase):
             raise ConfigError(f"FQA: aero_database must be an AeroDatabase, got {type(db).__name__}")
-        g = lambda k, d=None: d if inputs.get(k) is None else inputs[k]  # noqa: E731
-        dmin = float(g("system.aerodynamics.deflection_min"))
-        dmax = float(g("system.aerodynamics.deflection_max"))
-        dx = float(g("system.cog.dx", 0.0))
-        dz = float(g("system.cog.dz", 0.0))
+        s = self.settings_for(inputs)
+        dmin = float(inputs["system.aerodynamics.deflection_min"])
+        dmax = float(inputs["system.aerodynamics.deflection_max"])
+        dx = float(self.parameter(inputs, "system.cog.dx"))
+        dz = float(self.parameter(inputs, "system.cog.dz"))
         if db.moment_reference_x is not None and inputs.get("system.cog.x") is not None:
             dx += float(inputs["system.cog.x"]) - db.moment_reference_x
         if inputs.get("system.cog.z") is not None:
             dz += float(inputs["system.cog.z"]) - db.moment_reference_z
         db = db.with_moment_reference(dx, dz)
-        mach_grid, alpha_grid = _grids(inputs)
+        mach_grid, alpha_grid = s.mach_grid, s.alpha_grid
         tmap = trim_map(db, mach_grid, alpha_grid, dmin, dmax)
-        mode = g(_CFG + "trim_line", "max_cl")
-        line_alpha = select_trim_line(
-            tmap, mode, alpha_margin=float(g(_CFG + "alpha_margin", 0.0)), smoothing=self.smoothing,
-            alpha_constant=inputs.get(_CFG + "alpha_constant"), profile_mach=inputs.get(_CFG + "profile_mach"),
-            profile_alpha=_angles(inputs.get(_CFG + "profile_alpha"), _CFG + "profile_alpha"),
-            min_corridor_width=self.min_corridor_width)
+        mode = s.trim_line
+        line_alpha = select_trim_line(tmap, s)
         request = TrimLineRequest.coerce(inputs.get("trim_line_request"))
         if request is not None:
-            line_alpha = _apply_request(line_alpha, request, tmap, _row_weights(tmap, self.min_corridor_width))
+            line_alpha = _apply_request(line_alpha, request, tmap, _row_weights(tmap, s.min_corridor_width))
             mode = mode + "+request"
         line = build_trim_line(db, tmap, line_alpha, dmin, dmax, mode)
         reason = ""
@@ -424,20 +411,6 @@ class FQA(Discipline):
                 "alpha_grid": alpha_grid, "mach_grid": mach_grid, "trimmable_fraction": tmap.trimmable_fraction,
                 "stable_fraction": tmap.stable_fraction, "max_lift_to_drag": tmap.max_lift_to_drag,
                 "trimmed_ok": line.ok, "fqa_reason": reason}
-
-
-def _grids(inputs):
-    a0, a1 = float(inputs[_CFG + "alpha_min"]), float(inputs[_CFG + "alpha_max"])
-    m0, m1 = float(inputs[_CFG + "mach_min"]), float(inputs[_CFG + "mach_max"])
-    na, nm = inputs[_CFG + "n_alpha"], inputs[_CFG + "n_mach"]
-    for key, n in (("n_alpha", na), ("n_mach", nm)):
-        if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 2:
-            raise ConfigError(f"configuration.fqa.{key} must be an int >= 2, got {n!r}", key=_CFG + key)
-    if not a0 < a1:
-        raise ConfigError("configuration.fqa.alpha_min must be below alpha_max", key=_CFG + "alpha_min")
-    if not m0 < m1:
-        raise ConfigError("configuration.fqa.mach_min must be below mach_max", key=_CFG + "mach_min")
-    return np.linspace(m0, m1, int(nm)), np.linspace(a0, a1, int(na))
 
 
 def _apply_request(line_alpha, request: TrimLineRequest, tmap: TrimMap, weight=None):

@@ -13,14 +13,48 @@ then describes the relaxed problem, and ``to_reason`` says why the stated one fa
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
+from typing import ClassVar
 
 import numpy as np
 
 from surromiss.disciplines.base import Discipline, Variable
 from surromiss.disciplines.corridor import ENVIRONMENT_INPUTS, environment_from_inputs
+from surromiss.disciplines.settings import Settings, setting
 from surromiss.errors import ConfigError
 
-_C = "configuration.trajectory."
+
+
+@dataclass(frozen=True)
+class TrajectorySettings(Settings):
+    """``configuration.trajectory``: the trajectory-optimisation problem and its NLP (MS case)."""
+
+    section: ClassVar[str] = "trajectory"
+    owner: ClassVar[str] = "TO"
+
+    problem: str = setting("max_crossrange", choices=("max_crossrange", "min_heat_flux"),
+                           doc="trajectory-optimisation problem")
+    n_intervals: int = setting(80, low=2, doc="Hermite-Simpson intervals")
+    solver: str = setting("ipopt", choices=("ipopt", "slsqp"), doc="NLP solver")
+    max_iterations: int = setting(3000, low=1, doc="NLP iteration limit")
+    tolerance: float = setting(1e-6, low=0.0, low_open=True, doc="NLP tolerance")
+    relaxed_start: bool = setting(True, doc="solve a constraint-relaxed problem first and warm-start from it")
+    relax_if_infeasible: bool = setting(True, doc="when infeasible, find and solve the smallest relaxation "
+                                                  "(reported as such)")
+    mesh_refinement: bool = setting(False, doc="refine the mesh where the collocation error is above "
+                                               "mesh_tolerance")
+    mesh_tolerance: float = setting(1e-5, low=0.0, low_open=True, doc="scaled collocation error per interval")
+    alpha_profile: str = setting("trim_line", choices=("trim_line", "constant"), doc="angle-of-attack profile")
+    alpha_constant: float = setting(math.radians(40.0), unit="rad", low=-0.5 * math.pi, high=0.5 * math.pi,
+                                    doc="constant angle of attack (alpha_profile = 'constant')")
+    side: str = setting("left", choices=("left", "right"), doc="crossrange side: left (negative bank) or right")
+    final_velocity_mode: str = setting("fixed", choices=("fixed", "at_most"),
+                                       doc="final speed matched exactly or as an upper bound")
+    equilibrium_glide: bool = setting(True, doc="enforce the quasi-equilibrium-glide condition D >= D_eg")
+    equilibrium_glide_velocity: float = setting(7000.0, unit="m/s", low=0.0, low_open=True,
+                                                doc="speed below which the equilibrium-glide condition applies")
+    max_time: float = setting(5000.0, unit="s", low=0.0, low_open=True, doc="upper bound on the flight time")
+    profile_degree: int = setting(8, low=1, doc="degree of the fitted GNC reference profiles")
 
 
 class ConstantAlpha:
@@ -42,6 +76,7 @@ class TrajectoryOptimisation(Discipline):
     """The TO discipline (MS case)."""
 
     name = "TO"
+    Settings = TrajectorySettings
     inputs = (
         Variable("trim_line", "object", description="FQA trim line (the angle-of-attack profile)"),
         Variable("aero_database", "object", optional=True, description="for a constant-alpha profile"),
@@ -65,10 +100,6 @@ class TrajectoryOptimisation(Discipline):
         Variable("mission.constraints.max_bank", "rad", optional=True),
         Variable("mission.constraints.max_bank_rate", "rad/s", optional=True),
         *ENVIRONMENT_INPUTS,
-        *(Variable(_C + k, "-", optional=True) for k in (
-            "problem", "n_intervals", "solver", "max_iterations", "tolerance", "relaxed_start", "relax_if_infeasible",
-            "mesh_refinement", "mesh_tolerance", "alpha_profile", "alpha_constant", "side", "final_velocity_mode",
-            "equilibrium_glide", "equilibrium_glide_velocity", "max_time", "profile_degree")),
     )
     outputs = (
         Variable("trajectory", "object", description="TrajectoryResult of the reported solve"),
@@ -89,66 +120,58 @@ class TrajectoryOptimisation(Discipline):
         from surromiss.trajopt.problems.entry import EntryModel, EntryVehicle
         from surromiss.trajopt.solve import SolverOptions, solve
 
-        g = lambda k, d=None: d if inputs.get(k) is None else inputs[k]  # noqa: E731
+        cfg = self.settings_for(inputs)
+        par = lambda path: self.parameter(inputs, path)  # noqa: E731
         atmosphere, planet = environment_from_inputs(inputs)
-        if g(_C + "alpha_profile", "trim_line") == "constant":
+        if cfg.alpha_profile == "constant":
             if inputs.get("aero_database") is None:
                 raise ConfigError("a constant alpha profile needs the aerodynamic database",
-                                  key=_C + "alpha_profile")
-            aero = ConstantAlpha(inputs["aero_database"], g(_C + "alpha_constant", math.radians(40.0)))
+                                  key=TrajectorySettings.key("alpha_profile"))
+            aero = ConstantAlpha(inputs["aero_database"], cfg.alpha_constant)
         else:
             aero = inputs["trim_line"]
         vehicle = EntryVehicle(float(inputs["mass"]), float(inputs["reference_area"]),
                                float(inputs["system.vehicle.nose_radius"]), aero)
-        fpa = g("mission.entry.flight_path_angle", g("entry_flight_path_angle"))
+        fpa = inputs.get("mission.entry.flight_path_angle")
+        fpa = inputs.get("entry_flight_path_angle") if fpa is None else fpa
         if fpa is None:
             raise ConfigError("the entry flight-path angle is neither given nor computed by EC",
                               key="mission.entry.flight_path_angle")
         s = CrossrangeSettings(
             entry_altitude=inputs["mission.entry.altitude"], entry_velocity=inputs["mission.entry.velocity"],
-            entry_flight_path_angle=float(fpa), entry_latitude=g("mission.entry.latitude", 0.0),
-            entry_longitude=g("mission.entry.longitude", 0.0), entry_heading=g("mission.entry.heading", math.pi / 2),
+            entry_flight_path_angle=float(fpa), entry_latitude=par("mission.entry.latitude"),
+            entry_longitude=par("mission.entry.longitude"), entry_heading=par("mission.entry.heading"),
             final_altitude=inputs["mission.final.altitude"], final_velocity=inputs["mission.final.velocity"],
-            final_longitude=inputs.get("mission.final.longitude"),
-            final_velocity_mode=g(_C + "final_velocity_mode", "fixed"),
+            final_longitude=inputs.get("mission.final.longitude"), final_velocity_mode=cfg.final_velocity_mode,
             max_heat_flux=inputs["mission.constraints.max_heat_flux"],
             max_dynamic_pressure=inputs["mission.constraints.max_dynamic_pressure"],
             max_load_factor=inputs["mission.constraints.max_load_factor"],
-            min_bank=g("mission.constraints.min_bank", math.radians(1.0)),
-            max_bank=g("mission.constraints.max_bank", math.pi / 2),
-            max_bank_rate=g("mission.constraints.max_bank_rate", math.radians(5.0)),
-            side=g(_C + "side", "left"), equilibrium_glide=bool(g(_C + "equilibrium_glide", True)),
-            equilibrium_glide_velocity=g(_C + "equilibrium_glide_velocity", 7000.0),
-            n_intervals=int(g(_C + "n_intervals", 80)), max_time=g(_C + "max_time", 5000.0))
-        options = SolverOptions(solver=g(_C + "solver", "ipopt"), max_iterations=int(g(_C + "max_iterations", 3000)),
-                                tolerance=float(g(_C + "tolerance", 1e-6)),
-                                relaxed_start=bool(g(_C + "relaxed_start", True)),
-                                mesh_refinement=bool(g(_C + "mesh_refinement", False)),
-                                mesh_tolerance=float(g(_C + "mesh_tolerance", 1e-5)))
-        problem = g(_C + "problem", "max_crossrange")
+            min_bank=par("mission.constraints.min_bank"), max_bank=par("mission.constraints.max_bank"),
+            max_bank_rate=par("mission.constraints.max_bank_rate"), side=cfg.side,
+            equilibrium_glide=cfg.equilibrium_glide, equilibrium_glide_velocity=cfg.equilibrium_glide_velocity,
+            n_intervals=cfg.n_intervals, max_time=cfg.max_time)
+        options = SolverOptions(solver=cfg.solver, max_iterations=cfg.max_iterations, tolerance=cfg.tolerance,
+                                relaxed_start=cfg.relaxed_start, mesh_refinement=cfg.mesh_refinement,
+                                mesh_tolerance=cfg.mesh_tolerance)
         relaxations, reason = [], ""
-        if problem == "max_crossrange":
-            out = solve_max_crossrange(vehicle, atmosphere, planet, s, options,
-                                       relax=bool(g(_C + "relax_if_infeasible", True)))
+        if cfg.problem == "max_crossrange":
+            out = solve_max_crossrange(vehicle, atmosphere, planet, s, options, relax=cfg.relax_if_infeasible)
             result, relaxations = out.result, list(out.relaxations)
             first = out.attempts[0]
             if not first["success"]:
                 reason = (f"as stated: {first['status']} (worst {first['worst_constraint']}, "
                           f"violation {first['max_violation']:.3g})")
             used = out.settings
-        elif problem == "min_heat_flux":
+        else:
             result = solve(min_heat_flux_problem(vehicle, atmosphere, planet, s), options)
             used = s
             reason = "" if result.success else result.status
-        else:
-            raise ConfigError(f"unknown trajectory problem {problem!r}", key=_C + "problem")
         ph = result.phase()
         crossrange = (float(abs(crossrange_angle(used, ph.final("phi"), ph.final("theta")))) * planet.radius
                       if result.success else math.nan)
         profiles = {}
         if result.success:
-            degree = int(g(_C + "profile_degree", 8))
-            fits = trajectory_profiles(ph, EntryModel(vehicle, atmosphere, planet), planet, degree=degree)
+            fits = trajectory_profiles(ph, EntryModel(vehicle, atmosphere, planet), planet, degree=cfg.profile_degree)
             profiles = {k: v for k, v in fits.items() if not k.startswith("_")}
         return {"trajectory": result, "to_objective": result.objective, "to_status": result.status,
                 "to_success": result.success, "to_relaxed": bool(relaxations), "to_relaxations": relaxations,

@@ -51,7 +51,8 @@ def instantiate(cls, spec):
     return cls.from_mission(spec) if hasattr(cls, "from_mission") else cls()
 
 
-def _load_class(text: str):
+def load_discipline_class(text: str):
+    """The Discipline subclass named ``'module:Class'`` (``configuration.mda.replace``)."""
     module, _, attr = text.partition(":")
     if not module or not attr:
         raise ConfigError(f"expected 'module:Class', got {text!r}", key="configuration.mda.replace")
@@ -91,7 +92,7 @@ def build_mda(spec, disciplines: Mapping[str, Discipline] | None = None, couplin
     nominal = spec.nominal()
     available = dict(builtin_disciplines())
     for text in nominal.get("configuration.mda.replace", ()):
-        cls = _load_class(text)
+        cls = load_discipline_class(text)
         available[cls.name] = cls
     chosen = dict(disciplines or {})
     result = []
@@ -104,7 +105,5 @@ def build_mda(spec, disciplines: Mapping[str, Discipline] | None = None, couplin
         result.append(instantiate(available[name], spec))
     result.extend(chosen.values())
     if coupling is None:
-        coupling = CouplingSettings(tolerance=float(nominal.get("configuration.mda.tolerance", 1e-4)),
-                                    max_iterations=int(nominal.get("configuration.mda.max_iterations", 10)),
-                                    relaxation=float(nominal.get("configuration.mda.relaxation", 1.0)))
+        coupling = CouplingSettings.from_values(nominal.section("configuration.mda"))
     return MDA(result, spec=spec, coupling=coupling, cache_size=cache_size)

@@ -6,15 +6,18 @@ import logging
 import math
 import time
 from dataclasses import dataclass
+from typing import ClassVar
 
 import numpy as np
+
+from surromiss.disciplines.settings import Settings, setting
 
 log = logging.getLogger(__name__)
 
 
 @dataclass(frozen=True)
-class CouplingSettings:
-    """Settings of the coupling solver.
+class CouplingSettings(Settings):
+    """Settings of the coupling solver (``configuration.mda``).
 
     Parameters
     ----------
@@ -27,17 +30,16 @@ class CouplingSettings:
         Under-relaxation factor in (0, 1] applied to numeric coupling variables.
     """
 
-    tolerance: float = 1e-4
-    max_iterations: int = 20
-    relaxation: float = 1.0
+    section: ClassVar[str] = "mda"
+    owner: ClassVar[str] = "the coupling solver"
 
-    def __post_init__(self):
-        if not (isinstance(self.tolerance, (int, float)) and self.tolerance > 0):
-            raise ValueError(f"The 'tolerance' parameter of CouplingSettings must be a float > 0, got {self.tolerance!r}.")
-        if not (isinstance(self.max_iterations, int) and self.max_iterations >= 1):
-            raise ValueError(f"The 'max_iterations' parameter of CouplingSettings must be an int >= 1, got {self.max_iterations!r}.")
-        if not (isinstance(self.relaxation, (int, float)) and 0 < self.relaxation <= 1):
-            raise ValueError(f"The 'relaxation' parameter of CouplingSettings must be in (0, 1], got {self.relaxation!r}.")
+    tolerance: float = setting(1e-4, low=0.0, low_open=True,
+                               doc="coupling-loop tolerance (scaled change of the feedback variables)")
+    max_iterations: int = setting(10, low=1, doc="coupling-loop sweep limit (10: HORUS-2B's FQA <-> EC loop "
+                                                 "converges in 2-3 sweeps; a loop that needs more is reported "
+                                                 "as not converged, a result in itself)")
+    relaxation: float = setting(1.0, low=0.0, high=1.0, low_open=True,
+                                doc="under-relaxation of the feedback variables")
 
 
 def as_vector(value) -> np.ndarray | None:

@@ -11,8 +11,8 @@ from __future__ import annotations
 
 import importlib
 import pkgutil
-from dataclasses import dataclass
-from typing import Any
+from dataclasses import dataclass, field
+from typing import Any, Mapping
 
 KINDS = ("invariant", "variant", "optimization")
 
@@ -41,6 +41,11 @@ class Field:
         Parameter kinds allowed (optimization only makes sense for numbers).
     doc : str
         One line shown by ``surromiss show`` and in the docs.
+    items : str
+        ``"quantity"``: a list whose items are quantities of ``dimension`` (``["30 deg", "40 deg"]``).
+    settings : type, optional
+        The :class:`~surromiss.disciplines.settings.Settings` class that declares this key
+        (configuration sections), which validates it again as a whole (:func:`check_sections`).
     """
 
     type: str = "quantity"
@@ -52,6 +57,8 @@ class Field:
     choices: tuple = ()
     kinds: tuple = ("invariant", "variant")
     doc: str = ""
+    items: str = ""
+    settings: Any = field(default=None, compare=False, repr=False)
 
 
 def Q(dimension="dimensionless", doc="", *, required=False, default=None, positive=False,
@@ -125,7 +132,8 @@ MISSION = {
         "flight_path_angle": Q("angle", "entry flight-path angle (computed by EC when absent)"),
         "latitude": Q("angle", "entry latitude", default=0.0),
         "longitude": Q("angle", "entry longitude", default=0.0),
-        "heading": Q("angle", "entry heading from north", default=0.7853981633974483),
+        "heading": Q("angle", "entry heading from north (45 deg: the paper's HORUS-2B corridor and footprint "
+                     "analyses, Fig. 10; Table 11's crossrange case sets 90 deg)", default=0.7853981633974483),
     },
     "final": {
         "altitude": Q("length", "TAEM-interface altitude", required=True, positive=True),
@@ -136,7 +144,8 @@ MISSION = {
         "max_dynamic_pressure": Q("pressure", "maximum dynamic pressure", required=True, positive=True),
         "max_heat_flux": Q("heat_flux", "maximum stagnation-point heat flux", required=True, positive=True),
         "max_load_factor": Q("dimensionless", "maximum load factor (g)", required=True, positive=True),
-        "min_bank": Q("angle", "minimum bank-angle magnitude", default=0.0, nonnegative=True),
+        "min_bank": Q("angle", "minimum bank-angle magnitude (1 deg: the paper's Table 11 and the HORUS-2B "
+                      "example)", default=0.017453292519943295, nonnegative=True),
         "max_bank": Q("angle", "maximum bank-angle magnitude", default=1.5707963267948966, positive=True),
         "max_bank_rate": Q("angular_rate", "maximum bank rate", default=0.08726646259971647, positive=True),
     },
@@ -162,19 +171,68 @@ CONFIGURATION_TOP = {
 }
 
 
-def configuration_sections() -> dict:
-    """Collect ``FIELDS`` from every module of :mod:`surromiss.mission.config`."""
+def settings_classes(raw: Mapping | None = None) -> dict:
+    """``{section: Settings class}``: the built-in sections, then the user disciplines' of ``raw``.
+
+    The built-in ones come from the ``SETTINGS`` of each module of :mod:`surromiss.mission.config`;
+    a discipline named in ``configuration.mda.replace`` of the (parsed, not yet validated) mission
+    ``raw`` adds its ``Settings`` (or replaces the section of the same name).
+    """
     import surromiss.mission.config as pkg
 
-    sections = {}
+    found = {}
     for info in sorted(pkgutil.iter_modules(pkg.__path__), key=lambda m: m.name):
         module = importlib.import_module(f"{pkg.__name__}.{info.name}")
-        sections[getattr(module, "SECTION", info.name)] = module.FIELDS
-    return sections
+        found[module.SETTINGS.section] = module.SETTINGS
+    for cls in user_disciplines(raw):
+        if getattr(cls, "Settings", None) is not None:
+            found[cls.Settings.section] = cls.Settings
+    return found
 
 
-def schema() -> dict:
-    """The whole schema as a nested dict of :class:`Field` leaves."""
+def user_disciplines(raw: Mapping | None) -> list:
+    """The classes named by ``configuration.mda.replace`` in a raw mission (ConfigError if not loadable)."""
+    conf = raw.get("configuration") if isinstance(raw, Mapping) else None
+    mda = conf.get("mda") if isinstance(conf, Mapping) else None
+    names = mda.get("replace", ()) if isinstance(mda, Mapping) else ()
+    if not isinstance(names, (list, tuple)):
+        return []  # the schema walk reports the wrong type
+    from surromiss.mda.cases import load_discipline_class
+
+    return [load_discipline_class(text) for text in names]
+
+
+def configuration_sections(raw: Mapping | None = None) -> dict:
+    """``{section: {key: Field}}`` of every configuration table (generated from the settings classes)."""
+    return {section: cls.schema_fields() for section, cls in settings_classes(raw).items()}
+
+
+def schema(raw: Mapping | None = None) -> dict:
+    """The whole schema as a nested dict of :class:`Field` leaves (with the user disciplines of ``raw``)."""
     configuration = dict(CONFIGURATION_TOP)
-    configuration.update(configuration_sections())
+    configuration.update(configuration_sections(raw))
     return {"system": SYSTEM, "mission": MISSION, "configuration": configuration}
+
+
+def check_sections(spec) -> None:
+    """Validate each configuration section as a whole by its settings class (cross-field checks too).
+
+    Run on every mission case at the nominal design and with each optimization setting at its
+    bounds; raises the settings' :class:`~surromiss.errors.ConfigError` (key path, expectation).
+    """
+    by_section: dict = {}
+    for p in spec.parameters.values():
+        cls = p.field.settings
+        if cls is not None:
+            by_section.setdefault(cls, []).append(p)
+    for cls, params in by_section.items():
+        name = lambda p: p.path.rsplit(".", 1)[1]  # noqa: E731
+        for case in range(spec.n_cases):
+            values = {name(p): p.value for p in params if p.kind != "variant"}
+            values.update({name(p): (p.values[case] if len(p.values) > 1 else p.values[0])
+                           for p in params if p.kind == "variant"})
+            cls.from_values(values)
+            for p in params:
+                if p.kind == "optimization":
+                    cls.from_values({**values, name(p): p.lower})
+                    cls.from_values({**values, name(p): p.upper})

@@ -14,7 +14,7 @@ from typing import Any, Mapping
 import numpy as np
 
 from surromiss.errors import ConfigError
-from surromiss.mission.schema import Field, schema
+from surromiss.mission.schema import Field, check_sections, schema
 from surromiss.mission.units import DISPLAY_UNITS, parse_quantity, to_display
 
 _KIND_KEYS = {"variant", "lower", "upper", "value"}
@@ -260,9 +260,10 @@ def load_mission(path) -> MissionSpec:
 def parse_mission(raw: Mapping, path: Path | None = None) -> MissionSpec:
     """Validate a mission given as nested dicts (the parsed TOML)."""
     params: dict[str, Parameter] = {}
-    _walk(raw, schema(), "", params)
+    _walk(raw, schema(raw), "", params)
     spec = MissionSpec(params, Path(path) if path else None, dict(raw))
     _check_cases(spec)
+    check_sections(spec)
     return spec
 
 
@@ -310,7 +311,7 @@ def _parse_scalar(value, fld: Field, key):
         elif fld.type == "list":
             if not isinstance(value, list):
                 raise ConfigError(f"expected a list, got {value!r}")
-            v = tuple(value)
+            v = tuple(parse_quantity(x, fld.dimension) for x in value) if fld.items == "quantity" else tuple(value)
         else:  # pragma: no cover - schema error
             raise ConfigError(f"unknown field type {fld.type}")
     except ConfigError as exc:

@@ -16,7 +16,9 @@ The database's reference area is GEOM's ``reference_area`` when given, else
 from __future__ import annotations
 
 import functools
+from dataclasses import dataclass
 from pathlib import Path
+from typing import ClassVar
 
 import numpy as np
 
@@ -25,15 +27,53 @@ from surromiss.disciplines.aero.database import AeroDatabase
 from surromiss.disciplines.aero.geometry import build_mesh, shape_for
 from surromiss.disciplines.aero.panel import PanelMethod
 from surromiss.disciplines.base import Discipline, Variable
+from surromiss.disciplines.settings import Settings, setting
 from surromiss.errors import ConfigError
 
-__all__ = ["AEDB", "tables_database"]
+__all__ = ["AEDB", "AEDBSettings", "tables_database"]
 
 _A = "system.aerodynamics."
 _V = "system.vehicle."
-_C = "configuration.aedb."
 #: The shipped HORUS-2B elevon table is for one elevon; both deflect together (SOURCES.md).
 HORUS_ELEVONS = 2.0
+
+
+@dataclass(frozen=True)
+class AEDBSettings(Settings):
+    """``configuration.aedb``: the grid and the models of a generated database (``source = "panel"``)."""
+
+    section: ClassVar[str] = "aedb"
+    owner: ClassVar[str] = "AEDB"
+
+    mach_min: float = setting(1.2, low=1.0, low_open=True, doc="lowest Mach of the generated database "
+                                                               "(supersonic: the panel method needs > 1)")
+    mach_max: float = setting(25.0, low=1.0, low_open=True, doc="highest Mach of the generated database")
+    n_mach: int = setting(12, low=2, doc="Mach points of the generated database")
+    alpha_min: float = setting(0.0, unit="rad", low=-0.5 * np.pi, high=0.5 * np.pi,
+                               doc="lowest angle of attack of the generated database")
+    alpha_max: float = setting(np.radians(45.0), unit="rad", low=-0.5 * np.pi, high=0.5 * np.pi,
+                               doc="highest angle of attack of the generated database")
+    n_alpha: int = setting(10, low=2, doc="angle-of-attack points of the generated database")
+    n_deflection: int = setting(6, low=2, doc="deflection points of the generated database")
+    leeward: str = setting("prandtl_meyer", choices=("prandtl_meyer", "inverse_mach2", "newtonian"),
+                           doc="panel method: leeward-panel pressure model")
+    friction: str = setting("turbulent", choices=("turbulent", "laminar", "none"),
+                            doc="panel method: skin-friction model")
+    wall_temperature: float = setting(1000.0, unit="K", low=0.0, low_open=True,
+                                      doc="panel method: wall temperature of the reference-temperature friction")
+    friction_dynamic_pressure: float = setting(5000.0, unit="Pa", low=0.0, low_open=True,
+                                               doc="panel method: dynamic pressure of the nominal flight for the "
+                                                   "friction Reynolds number")
+
+    def check(self):
+        if not self.mach_min < self.mach_max:
+            raise self.fail("mach_min", "below mach_max", self.mach_min)
+        if not self.alpha_min < self.alpha_max:
+            raise self.fail("alpha_min", "below alpha_max", self.alpha_min)
+
+    def panel_method(self) -> PanelMethod:
+        return PanelMethod(leeward=self.leeward, friction=self.friction, wall_temperature=self.wall_temperature,
+                           friction_dynamic_pressure=self.friction_dynamic_pressure)
 
 
 class AEDB(Discipline):
@@ -45,10 +85,13 @@ class AEDB(Discipline):
         Folder against which a relative ``system.aerodynamics.tables`` path is resolved
         (the mission file's folder).
     panel : PanelMethod, optional
-        Settings of the panel method (``source = "panel"``).
+        The panel method (``source = "panel"``); default: built from the :class:`AEDBSettings`.
+    settings, **overrides
+        :class:`AEDBSettings` (``configuration.aedb``).
     """
 
     name = "AEDB"
+    Settings = AEDBSettings
     inputs = (
         Variable(_A + "source", "-", description="tables | category | panel"),
         Variable(_A + "tables", "-", description="folder of the tables (source = tables)", optional=True),
@@ -70,13 +113,6 @@ class AEDB(Discipline):
         Variable("reference_area", "m^2", description="GEOM's reference (planform) area", optional=True),
         Variable("fineness_ratio", "-", description="L_ref/Diam (GEOM)", optional=True),
         Variable("wing_aspect_ratio", "-", description="b/c (GEOM)", optional=True),
-        Variable(_C + "mach_min", "-", optional=True),
-        Variable(_C + "mach_max", "-", optional=True),
-        Variable(_C + "n_mach", "-", optional=True),
-        Variable(_C + "alpha_min", "rad", optional=True),
-        Variable(_C + "alpha_max", "rad", optional=True),
-        Variable(_C + "n_alpha", "-", optional=True),
-        Variable(_C + "n_deflection", "-", optional=True),
     )
     outputs = (
         Variable("aero_database", "object", description="AeroDatabase (clean + increments, Eq. 2)"),
@@ -84,23 +120,20 @@ class AEDB(Discipline):
         Variable("aedb_reason", "-", description="why aedb_in_range is False ('' when True)"),
     )
 
-    def __init__(self, *, base_dir=None, panel: PanelMethod | None = None):
+    def __init__(self, *, base_dir=None, panel: PanelMethod | None = None, settings=None, **overrides):
+        super().__init__(settings, **overrides)
         self.base_dir = None if base_dir is None else Path(base_dir)
-        self.panel = panel if panel is not None else PanelMethod()
+        self.panel = panel
 
     @classmethod
     def from_mission(cls, spec) -> "AEDB":
-        """The discipline with the mission's folder and ``configuration.aedb`` panel-method settings."""
-        c = spec.nominal().section("configuration.aedb")
-        keys = ("leeward", "friction", "wall_temperature", "friction_dynamic_pressure")
-        panel = PanelMethod(**{k: c[k] for k in keys if c.get(k) is not None})
-        return cls(base_dir=spec.base_dir, panel=panel)
+        """The discipline reading relative table paths from the mission's folder."""
+        return cls(base_dir=spec.base_dir)
 
     def compute(self, inputs):
         g = lambda k, d=None: d if inputs.get(k) is None else inputs[k]  # noqa: E731
-        source = g(_A + "source", "category")
-        surface = g(_A + "control_surface", "bodyflap")
-        interp = g(_A + "interpolation", "linear")
+        source, surface, interp = (self.parameter(inputs, _A + k) for k in ("source", "control_surface",
+                                                                              "interpolation"))
         if source == "tables":
             return self._tables(inputs, surface, interp)
         dims = _dimensions(inputs)
@@ -120,15 +153,14 @@ class AEDB(Discipline):
             shape = shape_for(dims["category"], dims["length"], dims["diameter"], dims["span"], dims["chord"],
                               dims["nose_radius"], dims["flap_chord"])
             mesh = build_mesh(shape)
-            mach = np.linspace(float(g(_C + "mach_min", 1.2)), float(g(_C + "mach_max", 25.0)), int(g(_C + "n_mach", 12)))
-            if mach[0] <= 1.0:
-                raise ConfigError("the panel method needs configuration.aedb.mach_min > 1", key=_C + "mach_min")
-            alpha = np.linspace(float(g(_C + "alpha_min", 0.0)), float(g(_C + "alpha_max", np.pi / 4)),
-                                int(g(_C + "n_alpha", 10)))
-            defl = np.linspace(float(g(_A + "deflection_min", -np.radians(20))),
-                               float(g(_A + "deflection_max", np.radians(30))), int(g(_C + "n_deflection", 6)))
+            cfg = self.settings_for(inputs)
+            mach = np.linspace(cfg.mach_min, cfg.mach_max, cfg.n_mach)
+            alpha = np.linspace(cfg.alpha_min, cfg.alpha_max, cfg.n_alpha)
+            defl = np.linspace(float(self.parameter(inputs, _A + "deflection_min")),
+                               float(self.parameter(inputs, _A + "deflection_max")), cfg.n_deflection)
             xr = g("system.cog.x", MOMENT_REFERENCE_RATIO[dims["category"]] * dims["length"])
-            db = self.panel.database(mesh, mach, alpha, defl, reference_area=s_ref, reference_length=dims["length"],
+            panel = self.panel if self.panel is not None else cfg.panel_method()
+            db = panel.database(mesh, mach, alpha, defl, reference_area=s_ref, reference_length=dims["length"],
                                      moment_reference=(float(xr), 0.0), interpolation=interp, surface=surface)
             return {"aero_database": db, "aedb_in_range": True, "aedb_reason": ""}
         raise ConfigError(f"system.aerodynamics.source must be tables, category or panel, got {source!r}",

@@ -2,12 +2,53 @@
 
 from __future__ import annotations
 
-from typing import Any, Mapping
+from dataclasses import dataclass
+from typing import Any, ClassVar, Mapping
 
 from surromiss.disciplines.base import Discipline, Variable
+from surromiss.disciplines.geom import hasa
 from surromiss.disciplines.geom.estimate import estimate_mass
+from surromiss.disciplines.settings import Settings, setting
 
-_V, _M, _C = "system.vehicle.", "system.mass.", "configuration.geom."
+_V, _M = "system.vehicle.", "system.mass."
+
+
+@dataclass(frozen=True)
+class GeomSettings(Settings):
+    """``configuration.geom``: the geometry and mass estimation.
+
+    Settings left unset (``None``) take the category's value (documented in
+    :mod:`surromiss.disciplines.geom.shapes` and :mod:`surromiss.disciplines.geom.estimate`).
+    """
+
+    section: ClassVar[str] = "geom"
+    owner: ClassVar[str] = "GEOM"
+
+    tolerance: float = setting(hasa.LB, unit="kg", low=0.0, low_open=True,
+                               doc="fixed-point tolerance on gross mass (1 lb)")
+    max_iterations: int = setting(100, low=1, doc="fixed-point iteration limit")
+    calibration: float = setting(None, kind="float", low=0.0, low_open=True,
+                                 doc="multiplier k on the HASA dry mass (default: the category's fitted value, "
+                                     "WRV 1.802, WLB 2.919, LB 1.722)")
+    ultimate_factor: float = setting(1.5, low=0.0, low_open=True,
+                                     doc="ultimate over limit load factor (HASA ULF = factor x limit)")
+    equipment_fraction: float = setting(hasa.EQUIPMENT_ANCHOR_VALUE / hasa.EQUIPMENT_ANCHOR_WEIGHT, low=0.0,
+                                        high=1.0, high_open=True,
+                                        doc="equipment mass over gross mass (simplified HASA equipment relation, "
+                                            "1/30: HASA's value at 300 000 lb)")
+    taper_ratio: float = setting(0.2, low=0.0, high=1.0, doc="wing taper ratio (WRV)")
+    thickness_ratio: float = setting(0.10, low=0.0, low_open=True, doc="wing thickness-to-chord ratio (WRV)")
+    nose_length_ratio: float = setting(1.5, low=0.0, low_open=True,
+                                       doc="sharp-cone nose length over Diam (WRV fuselage)")
+    tail_area_ratio: float = setting(None, kind="float", low=0.0,
+                                     doc="vertical tail / fin area over S_ref (default WRV 0.12, WLB 0.10, LB 0)")
+    body_exponent: float = setting(None, kind="float", low=0.0, low_open=True,
+                                   doc="power-law exponent of lifting bodies (default from the chord, else WLB "
+                                       "0.37, LB 0.5)")
+    engine_thrust: float = setting(0.0, unit="N", low=0.0, doc="total vacuum thrust of rocket engines carried "
+                                                               "at entry")
+    n_engines: int = setting(0, low=0, doc="number of rocket engines carried at entry")
+    expansion_ratio: float = setting(50.0, low=0.0, low_open=True, doc="nozzle expansion ratio of those engines")
 
 
 class GeometryMass(Discipline):
@@ -27,6 +68,7 @@ class GeometryMass(Discipline):
     """
 
     name = "GEOM"
+    Settings = GeomSettings
     inputs = (
         Variable(_V + "category", "-", description="WRV, WLB or LB"),
         Variable(_V + "length", "m", description="reference length L_ref"),
@@ -42,19 +84,6 @@ class GeometryMass(Discipline):
         Variable(_M + "max_dynamic_pressure", "Pa", description="structural sizing dynamic pressure", optional=True),
         Variable("mission.constraints.max_load_factor", "-", description="mission load-factor limit", optional=True),
         Variable("mission.constraints.max_dynamic_pressure", "Pa", description="mission q limit", optional=True),
-        Variable(_C + "tolerance", "kg", optional=True),
-        Variable(_C + "max_iterations", "-", optional=True),
-        Variable(_C + "calibration", "-", optional=True),
-        Variable(_C + "ultimate_factor", "-", optional=True),
-        Variable(_C + "equipment_fraction", "-", optional=True),
-        Variable(_C + "taper_ratio", "-", optional=True),
-        Variable(_C + "thickness_ratio", "-", optional=True),
-        Variable(_C + "nose_length_ratio", "-", optional=True),
-        Variable(_C + "tail_area_ratio", "-", optional=True),
-        Variable(_C + "body_exponent", "-", optional=True),
-        Variable(_C + "engine_thrust", "N", optional=True),
-        Variable(_C + "n_engines", "-", optional=True),
-        Variable(_C + "expansion_ratio", "-", optional=True),
     )
     outputs = (
         Variable("reference_area", "m^2", description="reference (planform) surface S_ref"),
@@ -69,12 +98,8 @@ class GeometryMass(Discipline):
         Variable("wing_aspect_ratio", "-", description="b / c"),
     )
 
-    _SETTINGS = {"tolerance": "tolerance", "max_iterations": "max_iterations", "calibration": "calibration",
-                 "ultimate_factor": "ultimate_factor", "equipment_fraction": "equipment_fraction",
-                 "taper_ratio": "taper_ratio", "thickness_ratio": "thickness_ratio",
-                 "nose_length_ratio": "nose_length_ratio", "tail_area_ratio": "tail_area_ratio",
-                 "body_exponent": "body_exponent", "engine_thrust": "thrust", "n_engines": "n_engines",
-                 "expansion_ratio": "expansion_ratio"}
+    #: settings named differently by :func:`estimate_mass`
+    _RENAMED = {"engine_thrust": "thrust"}
 
     def compute(self, inputs: Mapping[str, Any]) -> dict[str, Any]:
         get = inputs.get
@@ -85,7 +110,8 @@ class GeometryMass(Discipline):
                     return get(n)
             return default
 
-        kwargs = {kw: get(_C + key) for key, kw in self._SETTINGS.items() if get(_C + key) is not None}
+        cfg = self.settings_for(inputs)
+        kwargs = {self._RENAMED.get(k, k): v for k, v in vars(cfg).items() if v is not None}
         for key in ("payload", "tps_unit_mass"):
             if get(_M + key) is not None:
                 kwargs[key] = get(_M + key)

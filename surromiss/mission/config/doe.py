@@ -1,8 +1,21 @@
-from surromiss.mission.schema import I, S
+"""``configuration.doe``: the sampling plan of a DOE (read by ``surromiss doe``)."""
+from dataclasses import dataclass
+from typing import ClassVar
 
-SECTION = "doe"
-FIELDS = {
-    "plan": S(("lhs", "sobol", "halton", "factorial", "ccd", "box-behnken", "random"), "sampling plan", default="lhs"),
-    "n": I("number of samples", default=60),
-    "seed": I("random seed", default=0, positive=False),
-}
+from surromiss.disciplines.settings import Settings, setting
+
+
+@dataclass(frozen=True)
+class DOESettings(Settings):
+    """``configuration.doe``."""
+
+    section: ClassVar[str] = "doe"
+    owner: ClassVar[str] = "the DOE"
+
+    plan: str = setting("lhs", choices=("lhs", "sobol", "halton", "factorial", "ccd", "box-behnken", "random"),
+                        doc="sampling plan")
+    n: int = setting(60, low=1, doc="number of samples")
+    seed: int = setting(0, doc="random seed")
+
+
+SETTINGS = DOESettings

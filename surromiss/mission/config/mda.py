@@ -1,9 +1,16 @@
-from surromiss.mission.schema import I, L, Q
+"""``configuration.mda``: the coupling solver's settings and the user's own disciplines."""
+from dataclasses import dataclass
 
-SECTION = "mda"
-FIELDS = {
-    "tolerance": Q("dimensionless", "coupling-loop tolerance (scaled change of the feedback variables)", default=1e-4, positive=True),
-    "max_iterations": I("coupling-loop sweep limit", default=10),
-    "relaxation": Q("dimensionless", "under-relaxation of the feedback variables, in (0, 1]", default=1.0, positive=True),
-    "replace": L("disciplines of your own, as 'module:Class' (same declared names replace the built-in one)", default=()),
-}
+from surromiss.disciplines.settings import setting
+from surromiss.mda.coupling import CouplingSettings
+
+
+@dataclass(frozen=True)
+class MDASettings(CouplingSettings):
+    """``configuration.mda``: :class:`~surromiss.mda.coupling.CouplingSettings` and ``replace``."""
+
+    replace: tuple = setting((), doc="disciplines of your own, as 'module:Class' (same declared "
+                                                   "names replace the built-in one)")
+
+
+SETTINGS = MDASettings

@@ -1,10 +1,24 @@
-from surromiss.mission.schema import I, L, S
+"""``configuration.optimization``: the optimisation study (read by ``surromiss optimize``)."""
+from dataclasses import dataclass
+from typing import ClassVar
 
-SECTION = "optimization"
-FIELDS = {
-    "objectives": L("objectives, e.g. 'minimize dry_mass', 'maximize footprint_area'", default=("minimize dry_mass", "maximize footprint_area")),
-    "constraints": L("constraints, e.g. 'corridor_min_width >= 0'", default=()),
-    "budget": I("true MDA evaluations", default=150),
-    "mode": S(("dynamic", "static"), "static: one DOE then optimise; dynamic: adaptive refinement", default="dynamic"),
-    "seed": I("random seed", default=0, positive=False),
-}
+from surromiss.disciplines.settings import Settings, setting
+
+
+@dataclass(frozen=True)
+class OptimizationSettings(Settings):
+    """``configuration.optimization``."""
+
+    section: ClassVar[str] = "optimization"
+    owner: ClassVar[str] = "the optimisation"
+
+    objectives: tuple = setting(("minimize dry_mass", "maximize footprint_area"),
+                                doc="objectives, e.g. 'minimize dry_mass', 'maximize footprint_area'")
+    constraints: tuple = setting((), doc="constraints, e.g. 'corridor_min_width >= 0'")
+    budget: int = setting(150, low=1, doc="true MDA evaluations")
+    mode: str = setting("dynamic", choices=("dynamic", "static"),
+                        doc="static: one DOE then optimise; dynamic: adaptive refinement")
+    seed: int = setting(0, doc="random seed")
+
+
+SETTINGS = OptimizationSettings

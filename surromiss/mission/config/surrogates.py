@@ -1,7 +1,19 @@
-from surromiss.mission.schema import I, L
+"""``configuration.surrogates``: the surrogate families and their cross-validation (read by ``surromiss fit``)."""
+from dataclasses import dataclass
+from typing import ClassVar
 
-SECTION = "surrogates"
-FIELDS = {
-    "models": L("surrogate families to fit", default=("kriging", "rbf", "rsm")),
-    "cv": I("cross-validation folds", default=5),
-}
+from surromiss.disciplines.settings import Settings, setting
+
+
+@dataclass(frozen=True)
+class SurrogateSettings(Settings):
+    """``configuration.surrogates``."""
+
+    section: ClassVar[str] = "surrogates"
+    owner: ClassVar[str] = "the surrogates"
+
+    models: tuple = setting(("kriging", "rbf", "rsm"), doc="surrogate families to fit")
+    cv: int = setting(5, low=2, doc="cross-validation folds")
+
+
+SETTINGS = SurrogateSettings
