@@ -1,13 +1,24 @@
-"""``surromiss show FILE [--json]``: the parameter tree with kinds, values or bounds, units."""
+"""``surromiss show FILE [--json]``: the parameter tree with kinds, values or bounds, units.
+
+``surromiss show --settings [FILE] [--markdown|--json]``: every configuration setting (key,
+default, unit, allowed values, description), generated from the settings declared beside the
+disciplines (with FILE: the user disciplines of its ``configuration.mda.replace`` too).
+"""
 
 from surromiss.commands._common import print_json, print_table
+from surromiss.errors import ConfigError
+
+_SETTINGS_COLUMNS = ["key", "default", "unit", "allowed", "description"]
 
 
 def register(sub):
-    p = sub.add_parser("show", help="show a mission's parameters with their kinds")
-    p.add_argument("file")
+    p = sub.add_parser("show", help="show a mission's parameters with their kinds, or every configuration setting")
+    p.add_argument("file", nargs="?")
     p.add_argument("--all", action="store_true", help="include defaulted parameters")
     p.add_argument("--json", action="store_true", help="print JSON")
+    p.add_argument("--settings", action="store_true",
+                   help="list every configuration setting with its declared default, unit and bounds")
+    p.add_argument("--markdown", action="store_true", help="with --settings: a Markdown table (for the docs)")
     p.set_defaults(func=run)
 
 
@@ -27,9 +38,35 @@ def _num(v):
     return "" if v is None else str(v)
 
 
+def _settings(args):
+    import tomllib
+    from pathlib import Path
+
+    from surromiss.disciplines.settings import settings_table
+    from surromiss.mission.schema import settings_classes
+
+    raw = None
+    if args.file:
+        raw = tomllib.loads(Path(args.file).read_text()) if Path(args.file).is_file() else None
+        if raw is None:
+            raise ConfigError("file not found", path=args.file)
+    classes = settings_classes(raw).values()
+    if args.markdown:
+        print(settings_table(classes, markdown=True))
+    elif args.json:
+        print_json(settings_table(classes))
+    else:
+        print_table(settings_table(classes), _SETTINGS_COLUMNS)
+    return 0
+
+
 def run(args):
     from surromiss.mission import load_mission
 
+    if args.settings:
+        return _settings(args)
+    if not args.file:
+        raise ConfigError("show needs a mission FILE (or --settings)")
     spec = load_mission(args.file)
     rows = [d for d in spec.describe() if args.all or d["given"]]
     if args.json:

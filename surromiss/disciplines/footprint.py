@@ -394,8 +394,8 @@ class FootprintSettings(Settings):
     n_profiles: int = setting(11, low=2, doc="drag profiles spanning the corridor (the paper uses 11)")
     drag_gain: float = setting(1.0, low=0.0, doc="feedback gain on drag error (multiplies tracking_frequency)")
     damping: float = setting(0.7, low=0.0, doc="damping ratio of the drag-tracking loop")
-    tracking_frequency: float = setting(0.05, unit="rad/s", low=0.0, low_open=True,
-                                        doc="natural frequency of the drag-tracking loop before drag_gain")
+    tracking_frequency: float = setting(0.05, unit="1/s", low=0.0, low_open=True,
+                                        doc="natural frequency [rad/s] of the drag-tracking loop before drag_gain")
     max_time: float = setting(4000.0, unit="s", low=0.0, low_open=True, doc="integration time limit")
     n_steps: int = setting(250, low=50, doc="RK4 steps in energy from the capture point to TAEM")
     capture_fraction: float = setting(0.25, low=0.0, high=1.0, low_open=True,

@@ -116,6 +116,8 @@ def setting(default: Any = None, *, unit: str = "-", low: float | None = None, h
     ``kind`` is inferred from ``default`` (or ``choices``) when not given; a setting without a
     default (``None``: "not set", e.g. a category-dependent value) must give it.
     """
+    if isinstance(default, list):
+        raise TypeError("setting(): a list default would be shared; use a tuple")
     if kind is None:
         if choices:
             kind = "str"
@@ -131,8 +133,6 @@ def setting(default: Any = None, *, unit: str = "-", low: float | None = None, h
             raise TypeError(f"setting(): give kind= for the default {default!r}")
     if kind not in _KINDS:
         raise TypeError(f"setting(): kind must be one of {', '.join(_KINDS)}, got {kind!r}")
-    if isinstance(default, list):
-        raise TypeError("setting(): a list default would be shared; use a tuple")
     if kind == "float" and default is not None:
         default = float(default)
     meta = Setting(kind, unit, low, high, low_open, high_open, tuple(choices), doc,

@@ -1,0 +1,307 @@
+"""Settings declared once: the schema, the disciplines' inputs and constructors, the docs agree.
+
+The configuration schema is generated from the settings dataclasses, so these tests check
+what generation cannot guarantee by itself: that each discipline consumes the keys it declares
+(and only keys the schema has), that the constructor and the schema give the same defaults,
+that unit strings are parsed at the edge, that a user discipline gets the same validation, and
+that one edit of a declaration reaches ``surromiss show``, the discipline and the docs.
+"""
+
+import ast
+import dataclasses
+import inspect
+import json
+import math
+import os
+import re
+import shutil
+import subprocess
+import sys
+import textwrap
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import surromiss
+from surromiss import ConfigError
+from surromiss.cli import main
+from surromiss.disciplines.base import Discipline
+from surromiss.disciplines.settings import Settings, setting
+from surromiss.mda.cases import builtin_disciplines
+from surromiss.mission.schema import Field, schema, settings_classes
+from surromiss.mission.units import DIMENSIONS, parse_unit
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def _leaves(tree, prefix=""):
+    for key, sub in tree.items():
+        if isinstance(sub, Field):
+            yield prefix + key, sub
+        else:
+            yield from _leaves(sub, prefix + key + ".")
+
+
+def _consumers():
+    """``{settings class: discipline class}`` for the built-in disciplines with settings."""
+    return {cls.Settings: cls for cls in builtin_disciplines().values() if cls.Settings is not None}
+
+
+def test_every_configuration_key_is_declared_by_its_consumer_with_the_same_default_unit_and_bounds():
+    consumers = _consumers()
+    keys = [(path, f) for path, f in _leaves(schema()["configuration"]) if path != "case"]
+    assert len(keys) > 80
+    for path, fld in keys:
+        section, name = path.split(".")
+        cls = fld.settings
+        assert cls is not None and issubclass(cls, Settings), path
+        assert cls.section == section and name in cls.declarations(), path
+        default, meta = cls.declarations()[name]
+        unit = meta.item_unit or meta.unit
+        assert fld.default == default or (fld.default is None and default is None), path
+        if fld.type in ("quantity",) or fld.items:
+            assert DIMENSIONS[fld.dimension] == parse_unit(unit).dimension, path
+        assert fld.choices == meta.choices, path
+        assert ("optimization" in fld.kinds) == (meta.kind == "float"), path
+        discipline = consumers.get(cls)
+        if discipline is None:  # a section read by a command (doe, optimization, surrogates) or the MDA
+            assert section in ("doe", "optimization", "surrogates", "mda"), path
+            continue
+        declared = {v.name: v for v in discipline.inputs}
+        assert f"configuration.{path}" in declared, f"{discipline.name} does not declare configuration.{path}"
+        assert declared[f"configuration.{path}"].unit == unit, path
+        # the constructor takes the setting, with the schema's default
+        sig = dataclasses.fields(cls)
+        assert name in {f.name for f in sig}
+        assert getattr(discipline().settings, name) == default, path
+    # bounds: a value just outside is refused by the discipline's constructor with the key path
+    consumers_by_section = {c.Settings.section: c for c in consumers.values()}
+    for section, cls in settings_classes().items():
+        for name, (default, meta) in cls.declarations().items():
+            if meta.kind not in ("int", "float") or meta.low is None:
+                continue
+            below = meta.low - (1 if meta.kind == "int" else 1e-9 * max(1.0, abs(meta.low)))
+            below = int(below) if meta.kind == "int" else float(below)
+            target = consumers_by_section.get(section)
+            with pytest.raises(ConfigError) as info:
+                target(**{name: below}) if target else cls(**{name: below})
+            assert info.value.key == f"configuration.{section}.{name}"
+
+
+def _literals(module):
+    tree = ast.parse(inspect.getsource(module))
+    return {node.value for node in ast.walk(tree) if isinstance(node, ast.Constant) and isinstance(node.value, str)
+            and re.fullmatch(r"(configuration|mission|system)(\.[a-z_0-9]+)*\.?", node.value)}
+
+
+def test_disciplines_read_only_keys_of_the_schema_that_they_declare():
+    """Every mission key named in a discipline's source is a schema key and one of its declared inputs."""
+    leaves = {path for path, _ in _leaves(schema())}
+    for cls in builtin_disciplines().values():
+        module = sys.modules[cls.__module__]
+        names = {v.name for v in cls.inputs}
+        for text in _literals(module):
+            if text.endswith("."):  # a prefix such as "system.vehicle."
+                assert any(p.startswith(text) for p in leaves), (cls.name, text)
+                continue
+            assert text in leaves, f"{cls.__module__} names {text!r}, which the mission schema lacks"
+            if text.startswith("configuration."):
+                in_module = {v.name for c in builtin_disciplines().values() if c.__module__ == cls.__module__
+                             for v in c.inputs}
+                assert text in in_module, f"{text} is read by {cls.__module__} but not among its declared inputs"
+        for v in cls.inputs:
+            if v.name.startswith(("configuration.", "mission.", "system.")):
+                assert v.name in leaves, (cls.name, v.name)
+        assert names
+
+
+def test_no_default_is_written_twice_in_the_disciplines():
+    """The drifted fallbacks are gone: the disciplines read declared defaults, not literals of their own."""
+    for cls in builtin_disciplines().values():
+        source = inspect.getsource(sys.modules[cls.__module__])
+        assert "_opt(inputs" not in source and "g(_C" not in source, cls.__module__
+    spec = surromiss.load_mission(ROOT / "examples" / "horus2b.toml")
+    assert Discipline.parameter({}, "mission.entry.heading") == pytest.approx(math.radians(45.0))
+    assert Discipline.parameter({}, "mission.constraints.min_bank") == pytest.approx(math.radians(1.0))
+    assert spec.nominal()["configuration.mda.max_iterations"] == 10
+    from surromiss.mda import CouplingSettings
+    from surromiss.mda.cases import build_mda
+
+    assert CouplingSettings().max_iterations == 10
+    assert build_mda(spec).coupling == CouplingSettings()
+
+
+def test_units_are_parsed_at_the_edge_and_the_discipline_gets_si(write_mission):
+    path = write_mission(('[configuration.fqa]          # Table 8',
+                          '[configuration.fqa]\ntrim_line = "profile"\nprofile_mach = [5, 25]\n'
+                          'profile_alpha = ["30 deg", "0.6981317 rad"]'))
+    c = surromiss.load_mission(path).nominal()
+    np.testing.assert_allclose(c["configuration.fqa.profile_alpha"], [math.radians(30), 0.6981317])
+    from surromiss.disciplines.fqa import FQA
+
+    s = FQA().settings_for(c)
+    assert s.trim_line == "profile" and s.profile_mach == (5.0, 25.0)
+    np.testing.assert_allclose(s.alpha_grid, np.linspace(0.0, math.radians(45.0), 51))
+
+
+SECTION_BAD = [
+    (('n_alpha = 51', 'n_alpha = 1'), "configuration.fqa.n_alpha", "The 'n_alpha' setting of FQA must be an int >= 2, got 1."),
+    (('alpha_max = "45 deg"', 'alpha_max = "-5 deg"'), "configuration.fqa.alpha_min", "must be below alpha_max"),
+    (('alpha_max = "45 deg"', 'alpha_max = "45 m"'), "configuration.fqa.alpha_max", "is a length, expected an angle"),
+    (('n_alpha = 51', 'n_alpha = 51\ntrim_line = "constant"'), "configuration.fqa.alpha_constant",
+     "given when trim_line = 'constant'"),
+    (('n_alpha = 51', 'n_alpha = 51\nprofile_alpha = ["30 deg", 40]'), "configuration.fqa.profile_alpha",
+     "with a unit"),
+    (('n_energy = 200', 'n_energy = 200\nn_fpa = 2'), "configuration.corridor.n_fpa", "must be an int >= 4, got 2"),
+    (('n_energy = 200', 'n_energy = 200\nrequest_margin = { lower = -0.1, upper = 0.2 }'),
+     "configuration.corridor.request_margin", "must be a number >= 0, got -0.1"),
+    (('n_intervals = 80', 'n_intervals = 80\nalpha_constant = "100 deg"'), "configuration.trajectory.alpha_constant",
+     "must be an angle in [-90 deg, 90 deg]"),
+    (('n = 40', 'n = 0'), "configuration.doe.n", "The 'n' setting of the DOE must be an int >= 1, got 0."),
+    (('n_profiles = 11', 'n_profiles = 11\nn_stepz = 5'), "configuration.footprint.n_stepz", "did you mean 'n_steps'"),
+]
+
+
+@pytest.mark.parametrize("replacement,key,words", SECTION_BAD, ids=[b[1] for b in SECTION_BAD])
+def test_bad_settings_in_the_file_give_one_config_error(write_mission, replacement, key, words, capsys):
+    path = write_mission(replacement)
+    with pytest.raises(ConfigError) as info:
+        surromiss.load_mission(path)
+    assert info.value.key == key and words in str(info.value) and str(path) in str(info.value), str(info.value)
+    assert main(["validate", str(path)]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and key in err and "Traceback" not in err
+
+
+TOY = '''
+from dataclasses import dataclass
+from typing import ClassVar
+
+from surromiss.disciplines.base import Discipline, Variable
+from surromiss.disciplines.settings import Settings, setting
+
+
+@dataclass(frozen=True)
+class ToySettings(Settings):
+    section: ClassVar[str] = "toy"
+    owner: ClassVar[str] = "TOY"
+
+    gain: float = setting(2.0, low=0.0, low_open=True, doc="toy gain")
+    span: float = setting(10.0, unit="m", low=0.0, doc="toy length")
+    mode: str = setting("a", choices=("a", "b"), doc="toy mode")
+    n: int = setting(3, low=1, doc="toy count")
+
+    def check(self):
+        if self.mode == "b" and self.n < 2:
+            raise self.fail("n", "at least 2 when mode = 'b'", self.n)
+
+
+class Toy(Discipline):
+    name = "TOY"
+    Settings = ToySettings
+    inputs = (Variable("mass", "kg"),)
+    outputs = (Variable("toy_value", "kg*m"),)
+
+    def compute(self, inputs):
+        s = self.settings_for(inputs)
+        return {"toy_value": s.gain * s.span * s.n * inputs["mass"]}
+'''
+
+
+@pytest.fixture
+def toy_mission(tmp_path, monkeypatch, write_mission):
+    (tmp_path / "toymod_settings.py").write_text(TOY)
+    monkeypatch.syspath_prepend(str(tmp_path))
+
+    def _write(section):
+        return write_mission(('[configuration]\ncase = "PMD"',
+                              '[configuration]\ncase = "PMD"\n\n[configuration.mda]\n'
+                              'replace = ["toymod_settings:Toy"]\n\n[configuration.toy]\n' + section))
+
+    return _write
+
+
+def test_user_discipline_declares_settings_the_same_way(toy_mission, capsys):
+    spec = surromiss.load_mission(toy_mission('gain = { lower = 1.0, upper = 3.0 }\nspan = "2 km"'))
+    assert "configuration.toy.gain" in spec.design_space.names
+    c = spec.with_design({"configuration.toy.gain": 1.5})
+    assert c["configuration.toy.span"] == 2000.0 and c["configuration.toy.n"] == 3
+    from toymod_settings import Toy
+
+    assert Toy()({**c, "mass": 4.0})["toy_value"] == pytest.approx(1.5 * 2000.0 * 3 * 4.0)
+    assert [v.name for v in Toy.inputs][1:] == [f"configuration.toy.{k}" for k in ("gain", "span", "mode", "n")]
+    assert main(["show", "--settings", "--json", str(toy_mission("n = 4"))]) == 0
+    rows = {r["key"]: r for r in json.loads(capsys.readouterr().out)}
+    assert rows["configuration.toy.span"] == {"key": "configuration.toy.span", "default": "10", "unit": "m",
+                                              "allowed": ">= 0 m", "description": "toy length"}
+
+
+TOY_BAD = [
+    ("gain = -1", "configuration.toy.gain", "The 'gain' setting of TOY must be a number > 0, got -1.0."),
+    ('span = "3 s"', "configuration.toy.span", "is a time, expected a length"),
+    ('mode = "c"', "configuration.toy.mode", "expected one of 'a', 'b', got 'c'"),
+    ('mode = "b"\nn = 1', "configuration.toy.n", "The 'n' setting of TOY must be at least 2 when mode = 'b', got 1."),
+    ("gian = 2", "configuration.toy.gian", "did you mean 'gain'"),
+    ('span = { lower = "-1 m", upper = "1 m" }', "configuration.toy.span", "must be a length >= 0 m, got -1.0"),
+]
+
+
+@pytest.mark.parametrize("section,key,words", TOY_BAD, ids=[b[0] for b in TOY_BAD])
+def test_user_discipline_gets_the_same_validation(toy_mission, section, key, words, capsys):
+    path = toy_mission(section)
+    with pytest.raises(ConfigError) as info:
+        surromiss.load_mission(path)
+    assert info.value.key == key and words in str(info.value), str(info.value)
+    assert main(["validate", str(path)]) == 2
+    assert key in capsys.readouterr().err
+
+
+def test_user_discipline_that_cannot_be_loaded(write_mission):
+    path = write_mission(('[configuration]\ncase = "PMD"',
+                          '[configuration]\ncase = "PMD"\n[configuration.mda]\nreplace = ["nosuchmodule:Toy"]'))
+    with pytest.raises(ConfigError, match="cannot load 'nosuchmodule:Toy'") as info:
+        surromiss.load_mission(path)
+    assert info.value.key == "configuration.mda.replace"
+
+
+def test_settings_declaration_errors():
+    with pytest.raises(TypeError, match="give kind="):
+        setting(None)
+    with pytest.raises(TypeError, match="use a tuple"):
+        setting([1, 2])
+
+
+def test_one_edit_of_a_declaration_reaches_show_the_discipline_and_the_docs(tmp_path):
+    """Copy the package, change FQA's n_alpha default in its one declaration, and look everywhere."""
+    shutil.copytree(ROOT / "surromiss", tmp_path / "surromiss", ignore=shutil.ignore_patterns("__pycache__"))
+    fqa = tmp_path / "surromiss" / "disciplines" / "fqa.py"
+    text = fqa.read_text()
+    old = 'n_alpha: int = setting(51, low=2,'
+    assert text.count(old) == 1
+    fqa.write_text(text.replace(old, 'n_alpha: int = setting(37, low=2,'))
+    mission = tmp_path / "m.toml"
+    mission.write_text((ROOT / "examples" / "horus2b.toml").read_text().replace("n_alpha = 51\n", ""))
+    env = {**os.environ, "PYTHONPATH": str(tmp_path)}
+    script = textwrap.dedent(f"""
+        import json, sys
+        import surromiss
+        from surromiss.disciplines.fqa import FQA
+        from surromiss.mission.schema import schema
+        c = surromiss.load_mission({str(mission)!r}).nominal()
+        print(json.dumps([surromiss.__file__, FQA().settings.n_alpha, schema()["configuration"]["fqa"]["n_alpha"].default,
+                          c["configuration.fqa.n_alpha"], int(FQA().settings_for(c).alpha_grid.size)]))
+    """)
+    out = subprocess.run([sys.executable, "-c", script], env=env, cwd=tmp_path, capture_output=True, text=True, check=True)
+    where, ctor, default, nominal, grid = json.loads(out.stdout)
+    assert where.startswith(str(tmp_path)) and ctor == default == nominal == grid == 37
+    show = subprocess.run([sys.executable, "-m", "surromiss", "show", "--settings", "--json"], env=env,
+                          cwd=tmp_path, capture_output=True, text=True, check=True)
+    rows = {r["key"]: r for r in json.loads(show.stdout)}
+    assert rows["configuration.fqa.n_alpha"]["default"] == "37"
+    docs = subprocess.run([sys.executable, "-m", "surromiss", "show", "--settings", "--markdown"], env=env,
+                          cwd=tmp_path, capture_output=True, text=True, check=True).stdout
+    assert "| configuration.fqa.n_alpha | 37 |  | >= 2 | angle-of-attack grid points |" in docs
+    shown = subprocess.run([sys.executable, "-m", "surromiss", "show", "--all", str(mission)], env=env,
+                           cwd=tmp_path, capture_output=True, text=True, check=True).stdout
+    assert any(line.split()[:3] == ["configuration.fqa.n_alpha", "invariant", "37"] for line in shown.splitlines())
