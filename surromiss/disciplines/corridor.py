@@ -53,6 +53,32 @@ solution because the limit is exceeded everywhere (for the glide: not enough lif
 
 
 @dataclass(frozen=True)
+class CorridorSettings(Settings):
+    """``configuration.corridor``: the entry-corridor model (paper Section IV.D)."""
+
+    section: ClassVar[str] = "corridor"
+    owner: ClassVar[str] = "EC"
+
+    n_energy: int = setting(200, low=2, doc="energy levels from entry to TAEM")
+    independent: str = setting("energy", choices=("energy", "velocity"), doc="independent variable")
+    lower_bound: str = setting("equilibrium_glide", choices=("equilibrium_glide", "fpa_tracking"),
+                               doc="lower-bound model")
+    fpa_gain: float = setting(1e-6, low=0.0, low_open=True,
+                              doc="K_gamma of the flight-path-angle tracking glide [1/(m^2/s^2)]")
+    fpa_reference: float = setting(0.0, unit="rad", low=-0.5 * np.pi, high=0.5 * np.pi,
+                                   doc="reference flight-path angle of the tracking glide")
+    terminal_velocity: bool = setting(False, doc="use W = D (terminal velocity) instead of equilibrium glide "
+                                                 "for low-lift vehicles")
+    request_margin: float = setting(0.05, low=0.0, doc="relative margin of the C_L and L/D asked of FQA when the "
+                                                       "corridor is closed")
+    n_fpa: int = setting(24, low=4, doc="entry flight-path angles of the first sweep of the initial-FPA search "
+                                        "(when the FPA is absent)")
+
+
+_EC = CorridorSettings()
+
+
+@dataclass(frozen=True)
 class Vehicle:
     """What EC needs of the vehicle (SI)."""
 
@@ -104,7 +130,7 @@ class OpeningRequirement:
     min_lift_coefficient: np.ndarray
     min_lift_to_drag: np.ndarray
     alpha_target: np.ndarray | None = None
-    margin: float = 0.05
+    margin: float = _EC.request_margin
     feasible: bool = True
 
     def to_dict(self) -> dict:
@@ -290,8 +316,9 @@ def constraint_points(levels, independent, vehicle: Vehicle, limits: Limits, atm
 
 
 def entry_corridor(vehicle: Vehicle, limits: Limits, aero, atmosphere, planet: Planet, entry_altitude: float,
-                   entry_velocity: float, final_altitude: float, final_velocity: float, n_levels: int = 200,
-                   independent: str = "energy", terminal_velocity: bool = False, lower_bound: str = "equilibrium_glide",
+                   entry_velocity: float, final_altitude: float, final_velocity: float,
+                   n_levels: int = _EC.n_energy, independent: str = _EC.independent,
+                   terminal_velocity: bool = _EC.terminal_velocity, lower_bound: str = _EC.lower_bound,
                    fpa_tracking=None, levels=None) -> EntryCorridor:
     """Compute the corridor between the entry and TAEM interfaces.
 
@@ -364,9 +391,16 @@ def entry_corridor(vehicle: Vehicle, limits: Limits, aero, atmosphere, planet: P
 
 
 def opening_requirement(corridor: EntryCorridor, vehicle: Vehicle, limits: Limits, planet: Planet, atmosphere,
-                        aero_database=None, current_alpha=None, alpha_range=(0.0, np.radians(45.0)),
-                        margin: float = 0.05):
-    """The :class:`OpeningRequirement` of a closed corridor (None when it is open)."""
+                        aero_database=None, current_alpha=None, alpha_range=None,
+                        margin: float = _EC.request_margin):
+    """The :class:`OpeningRequirement` of a closed corridor (None when it is open).
+
+    ``alpha_range`` [rad] bounds the alpha target; default: FQA's grid (:class:`~surromiss.disciplines.fqa.FQASettings`).
+    """
+    if alpha_range is None:
+        from surromiss.disciplines.fqa import FQASettings
+
+        alpha_range = (FQASettings().alpha_min, FQASettings().alpha_max)
     closed = ~corridor.open
     if not closed.any():
         return None
@@ -428,29 +462,6 @@ ENVIRONMENT_INPUTS = (
 
 #: ``(atmosphere, planet)`` from a discipline's ``mission.environment.*`` inputs
 environment_from_inputs = environment_from_mission
-
-
-@dataclass(frozen=True)
-class CorridorSettings(Settings):
-    """``configuration.corridor``: the entry-corridor model (paper Section IV.D)."""
-
-    section: ClassVar[str] = "corridor"
-    owner: ClassVar[str] = "EC"
-
-    n_energy: int = setting(200, low=2, doc="energy levels from entry to TAEM")
-    independent: str = setting("energy", choices=("energy", "velocity"), doc="independent variable")
-    lower_bound: str = setting("equilibrium_glide", choices=("equilibrium_glide", "fpa_tracking"),
-                               doc="lower-bound model")
-    fpa_gain: float = setting(1e-6, low=0.0, low_open=True,
-                              doc="K_gamma of the flight-path-angle tracking glide [1/(m^2/s^2)]")
-    fpa_reference: float = setting(0.0, unit="rad", low=-0.5 * np.pi, high=0.5 * np.pi,
-                                   doc="reference flight-path angle of the tracking glide")
-    terminal_velocity: bool = setting(False, doc="use W = D (terminal velocity) instead of equilibrium glide "
-                                                 "for low-lift vehicles")
-    request_margin: float = setting(0.05, low=0.0, doc="relative margin of the C_L and L/D asked of FQA when the "
-                                                       "corridor is closed")
-    n_fpa: int = setting(24, low=4, doc="entry flight-path angles of the first sweep of the initial-FPA search "
-                                        "(when the FPA is absent)")
 
 
 class EntryCorridorDiscipline(Discipline):

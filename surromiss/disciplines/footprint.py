@@ -38,6 +38,36 @@ from surromiss.flight.tables import AtmosphereTable, TrimmedAero
 from surromiss.flight.tracking import DragReference, DragTracker, TrackingGains, track
 
 
+@dataclass(frozen=True)
+class FootprintSettings(Settings):
+    """``configuration.footprint``: the EAGLE footprint estimation (paper Section IV.E)."""
+
+    section: ClassVar[str] = "footprint"
+    owner: ClassVar[str] = "FE"
+
+    n_profiles: int = setting(11, low=2, doc="drag profiles spanning the corridor (the paper uses 11)")
+    drag_gain: float = setting(1.0, low=0.0, doc="feedback gain on drag error (multiplies tracking_frequency)")
+    damping: float = setting(0.7, low=0.0, doc="damping ratio of the drag-tracking loop")
+    tracking_frequency: float = setting(0.05, unit="1/s", low=0.0, low_open=True,
+                                        doc="natural frequency [rad/s] of the drag-tracking loop before drag_gain")
+    max_time: float = setting(4000.0, unit="s", low=0.0, low_open=True, doc="integration time limit")
+    n_steps: int = setting(250, low=50, doc="RK4 steps in energy from the capture point to TAEM")
+    capture_fraction: float = setting(0.25, low=0.0, high=1.0, low_open=True,
+                                      doc="longest common lift-up descent, as a fraction of the energy range")
+    blend_fraction: float = setting(0.12, low=0.0, high=1.0, low_open=True,
+                                    doc="energy fraction over which the references blend into the profiles")
+    final_fraction: float = setting(0.1, low=0.0, high=1.0, low_open=True,
+                                    doc="energy fraction over which the profiles blend into the TAEM drag")
+    smoothing: float = setting(0.02, low=0.0, low_open=True,
+                               doc="width (fraction of the levels) of the smoothing where the active constraint "
+                                   "changes")
+
+
+
+
+_FP = FootprintSettings()
+
+
 @dataclass
 class Footprint:
     """The footprint and the trajectories that made it.
@@ -100,7 +130,7 @@ class Footprint:
 # ----------------------------------------------------------------------------------------- profiles
 
 
-def smooth_upper_bound(corridor, width: float = 0.02):
+def smooth_upper_bound(corridor, width: float = _FP.smoothing):
     """D_max with a Gaussian smoothing (std ``width`` of the level range) applied near the
     levels where the active constraint changes (weight exp(-d^2 / 2 w^2)); unchanged elsewhere."""
     up = np.asarray(corridor.drag_upper, dtype=float)
@@ -117,7 +147,7 @@ def smooth_upper_bound(corridor, width: float = 0.02):
     return (1 - w) * up + w * sm
 
 
-def drag_profiles(corridor, n_profiles: int = 11, smoothing: float = 0.02):
+def drag_profiles(corridor, n_profiles: int = _FP.n_profiles, smoothing: float = _FP.smoothing):
     """Eq. (17) on the corridor levels: ``(a (n,), D (levels, n))`` (smoothed upper bound)."""
     a = np.linspace(0.0, 1.0, n_profiles)
     up = smooth_upper_bound(corridor, smoothing)
@@ -151,8 +181,8 @@ def _quintic(t, p0, m0, c0, p1, m1, c1):
     return out
 
 
-def build_reference(energy_levels, profiles, natural, final_drag, blend_fraction=0.12, final_fraction=0.1,
-                    n_fine=2001):
+def build_reference(energy_levels, profiles, natural, final_drag, blend_fraction=_FP.blend_fraction,
+                    final_fraction=_FP.final_fraction, n_fine=2001):
     """Adjusted references on a fine energy grid.
 
     Parameters
@@ -329,14 +359,15 @@ def ellipse_distance(poly_lat, poly_lon, target_lat, target_lon, semi_major, sem
 
 
 def evaluate_footprint(corridor, aero, mass, reference_area, atmosphere, planet, *, entry_altitude, entry_velocity,
-                       entry_fpa, latitude=0.0, longitude=0.0, heading=np.pi / 4, final_altitude, final_velocity,
-                       n_profiles=11, min_bank=0.0, max_bank=np.pi / 2, gains=TrackingGains(), n_steps=250,
-                       capture_fraction=0.25, blend_fraction=0.12, final_fraction=0.1, smoothing=0.02,
-                       store_every=2) -> Footprint:
+                       entry_fpa, latitude, longitude, heading, final_altitude, final_velocity, min_bank, max_bank,
+                       n_profiles=_FP.n_profiles, gains=TrackingGains(), n_steps=_FP.n_steps,
+                       capture_fraction=_FP.capture_fraction, blend_fraction=_FP.blend_fraction,
+                       final_fraction=_FP.final_fraction, smoothing=_FP.smoothing, store_every=2) -> Footprint:
     """Fly 2 x ``n_profiles`` drag profiles in one batch and build the footprint.
 
     ``corridor`` must be an energy-mode :class:`~surromiss.disciplines.corridor.EntryCorridor`
-    whose first and last levels are the entry and TAEM energies. Angles in radians.
+    whose first and last levels are the entry and TAEM energies. Angles in radians. The
+    settings' defaults are :class:`FootprintSettings`'; the mission's conditions have none here.
     """
     if corridor.independent != "energy":
         raise ValueError("evaluate_footprint needs a corridor computed with energy as the independent variable.")
@@ -382,31 +413,6 @@ def evaluate_footprint(corridor, aero, mass, reference_area, atmosphere, planet,
     down, cross = track_coordinates(latitude, longitude, heading, lat_end, lon_end, planet.radius)
     return Footprint(a, lat_end, lon_end, plat, plon, area, cross, down, energy, bank, drag, dref, alt, tlat, tlon,
                      time, fin[:, 0].reshape(2, n), fin[:, 3].reshape(2, n), e0, e1, e_c)
-
-
-@dataclass(frozen=True)
-class FootprintSettings(Settings):
-    """``configuration.footprint``: the EAGLE footprint estimation (paper Section IV.E)."""
-
-    section: ClassVar[str] = "footprint"
-    owner: ClassVar[str] = "FE"
-
-    n_profiles: int = setting(11, low=2, doc="drag profiles spanning the corridor (the paper uses 11)")
-    drag_gain: float = setting(1.0, low=0.0, doc="feedback gain on drag error (multiplies tracking_frequency)")
-    damping: float = setting(0.7, low=0.0, doc="damping ratio of the drag-tracking loop")
-    tracking_frequency: float = setting(0.05, unit="1/s", low=0.0, low_open=True,
-                                        doc="natural frequency [rad/s] of the drag-tracking loop before drag_gain")
-    max_time: float = setting(4000.0, unit="s", low=0.0, low_open=True, doc="integration time limit")
-    n_steps: int = setting(250, low=50, doc="RK4 steps in energy from the capture point to TAEM")
-    capture_fraction: float = setting(0.25, low=0.0, high=1.0, low_open=True,
-                                      doc="longest common lift-up descent, as a fraction of the energy range")
-    blend_fraction: float = setting(0.12, low=0.0, high=1.0, low_open=True,
-                                    doc="energy fraction over which the references blend into the profiles")
-    final_fraction: float = setting(0.1, low=0.0, high=1.0, low_open=True,
-                                    doc="energy fraction over which the profiles blend into the TAEM drag")
-    smoothing: float = setting(0.02, low=0.0, low_open=True,
-                               doc="width (fraction of the levels) of the smoothing where the active constraint "
-                                   "changes")
 
 
 class FootprintDiscipline(Discipline):
