@@ -27,7 +27,10 @@ import numpy as np
 
 from surromiss.disciplines.aero.database import AeroDatabase
 from surromiss.disciplines.aero.geometry import KIND, Mesh
+from surromiss.disciplines.aero.settings import AEDBSettings
 from surromiss.errors import ConfigError
+
+_A = AEDBSettings()  # the defaults (declared once, in AEDBSettings)
 
 __all__ = ["PanelMethod", "pitot_cp_max", "prandtl_meyer_cp", "newtonian_cp"]
 
@@ -97,8 +100,9 @@ class PanelMethod:
         Dynamic pressure of the nominal flight at which the Reynolds number is taken [Pa].
     """
 
-    def __init__(self, *, gamma: float = 1.4, leeward: str = "prandtl_meyer", friction: str = "turbulent",
-                 wall_temperature: float = 1000.0, friction_dynamic_pressure: float = 5.0e3):
+    def __init__(self, *, gamma: float = 1.4, leeward: str = _A.leeward, friction: str = _A.friction,
+                 wall_temperature: float = _A.wall_temperature,
+                 friction_dynamic_pressure: float = _A.friction_dynamic_pressure):
         self.gamma = gamma
         self.leeward = leeward
         self.friction = friction

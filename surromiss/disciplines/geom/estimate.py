@@ -21,8 +21,12 @@ import math
 from dataclasses import dataclass, field
 
 from surromiss.disciplines.geom import hasa
+from surromiss.disciplines.geom.settings import GeomSettings
 from surromiss.disciplines.geom.shapes import CATEGORIES, VehicleGeometry, vehicle_geometry
 from surromiss.errors import ConfigError
+
+#: the defaults of :func:`estimate_mass`'s settings (declared once, in :class:`GeomSettings`)
+_G = GeomSettings()
 
 log = logging.getLogger(__name__)
 
@@ -133,10 +137,11 @@ def _components(w_lb, g, *, payload_lb, ult, q_psf, w_ins, thrust_lbf, expansion
 
 def estimate_mass(category, length, diameter, span=None, chord=None, *, nose_radius=None, reference_area=None,
                   payload=0.0, tps_unit_mass=14.6, max_load_factor=2.5, max_dynamic_pressure=1.0e4,
-                  thrust=0.0, expansion_ratio=50.0, n_engines=0, calibration=None, ultimate_factor=1.5,
-                  equipment_fraction=hasa.EQUIPMENT_ANCHOR_VALUE / hasa.EQUIPMENT_ANCHOR_WEIGHT,
-                  taper_ratio=0.2, thickness_ratio=0.10, nose_length_ratio=1.5, tail_area_ratio=None,
-                  body_exponent=None, tolerance=hasa.LB, max_iterations=100, initial_mass=None):
+                  thrust=_G.engine_thrust, expansion_ratio=_G.expansion_ratio, n_engines=_G.n_engines,
+                  calibration=None, ultimate_factor=_G.ultimate_factor, equipment_fraction=_G.equipment_fraction,
+                  taper_ratio=_G.taper_ratio, thickness_ratio=_G.thickness_ratio,
+                  nose_length_ratio=_G.nose_length_ratio, tail_area_ratio=None, body_exponent=None,
+                  tolerance=_G.tolerance, max_iterations=_G.max_iterations, initial_mass=None):
     """Estimate geometry and mass of a re-entry vehicle (SI in, SI out).
 
     Parameters

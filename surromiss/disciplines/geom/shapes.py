@@ -38,6 +38,10 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
+from surromiss.disciplines.geom.settings import GeomSettings
+
+_G = GeomSettings()
+
 CATEGORIES = ("WRV", "WLB", "LB")
 
 #: Default power-law exponent of the lifting-body categories when no chord is given.
@@ -170,7 +174,8 @@ def trapezoid_wing(span, chord, taper_ratio, body_width):
 # --- per category -------------------------------------------------------------------------
 
 def vehicle_geometry(category, length, diameter, span=None, chord=None, *, nose_radius=None,
-                     reference_area=None, taper_ratio=0.2, thickness_ratio=0.10, nose_length_ratio=1.5,
+                     reference_area=None, taper_ratio=_G.taper_ratio, thickness_ratio=_G.thickness_ratio,
+                     nose_length_ratio=_G.nose_length_ratio,
                      tail_area_ratio=None, body_exponent=None):
     """The simplified geometry of a vehicle of the given category (SI inputs, validated by the caller).
 
