@@ -3,8 +3,10 @@
 The three top levels follow the paper's user module (Section III.A): ``system`` (the vehicle
 and its subsystems), ``mission`` (entry and final conditions, constraints, environment,
 target) and ``configuration`` (the tool, its disciplines and the analysis case). The
-configuration tables of the disciplines live one per module in
-:mod:`surromiss.mission.config`, so that each discipline declares its own settings.
+configuration tables are generated from the settings dataclasses declared beside the
+disciplines (:mod:`surromiss.disciplines.settings`), one per module of
+:mod:`surromiss.mission.config`, plus those of the user's disciplines named in
+``configuration.mda.replace``; ``surromiss show --settings`` prints them all.
 """
 
 from __future__ import annotations
