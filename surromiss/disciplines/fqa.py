@@ -320,10 +320,7 @@ class FQASettings(Settings):
                                             "fully (narrower: in proportion; 0: as soon as it exists)")
 
     def check(self):
-        if not self.alpha_min < self.alpha_max:
-            raise self.fail("alpha_min", "below alpha_max", self.alpha_min)
-        if not self.mach_min < self.mach_max:
-            raise self.fail("mach_min", "below mach_max", self.mach_min)
+        self.ordered(("alpha_min", "alpha_max"), ("mach_min", "mach_max"))
         if self.trim_line == "constant" and self.alpha_constant is None:
             raise self.fail("alpha_constant", "given when trim_line = 'constant'")
         if self.trim_line == "profile":

@@ -166,6 +166,12 @@ class Settings:
     def check(self) -> None:
         """Conditions between settings (raise with :meth:`fail`)."""
 
+    def ordered(self, *pairs: tuple[str, str]) -> None:
+        """Check ``low < high`` for each ``(low, high)`` pair of setting names (a grid's ends)."""
+        for low, high in pairs:
+            if not getattr(self, low) < getattr(self, high):
+                raise self.fail(low, f"below {high}", getattr(self, low))
+
     # ------------------------------------------------------------------ validation
     @classmethod
     def key(cls, name: str) -> str:

@@ -40,10 +40,7 @@ class AEDBSettings(Settings):
                                                    "friction Reynolds number")
 
     def check(self):
-        if not self.mach_min < self.mach_max:
-            raise self.fail("mach_min", "below mach_max", self.mach_min)
-        if not self.alpha_min < self.alpha_max:
-            raise self.fail("alpha_min", "below alpha_max", self.alpha_min)
+        self.ordered(("mach_min", "mach_max"), ("alpha_min", "alpha_max"))
 
     def panel_method(self):
         """The :class:`~surromiss.disciplines.aero.panel.PanelMethod` with these settings."""
