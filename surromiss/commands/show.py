@@ -39,18 +39,11 @@ def _num(v):
 
 
 def _settings(args):
-    import tomllib
-    from pathlib import Path
-
     from surromiss.disciplines.settings import settings_table
+    from surromiss.mission import load_mission
     from surromiss.mission.schema import settings_classes
 
-    raw = None
-    if args.file:
-        raw = tomllib.loads(Path(args.file).read_text()) if Path(args.file).is_file() else None
-        if raw is None:
-            raise ConfigError("file not found", path=args.file)
-    classes = settings_classes(raw).values()
+    classes = settings_classes(load_mission(args.file).raw if args.file else None).values()
     if args.markdown:
         print(settings_table(classes, markdown=True))
     elif args.json:
