@@ -265,6 +265,20 @@ def test_user_discipline_that_cannot_be_loaded(write_mission):
     assert info.value.key == "configuration.mda.replace"
 
 
+def test_constructor_settings_and_unknown_names():
+    from surromiss.disciplines.fqa import FQA, FQASettings
+
+    assert FQA(n_alpha=31).settings == FQASettings(n_alpha=31) != FQASettings()
+    assert FQA(settings=FQASettings(n_mach=7), n_alpha=31).settings == FQASettings(n_mach=7, n_alpha=31)
+    # the inputs (the mission's values) come over the constructor's, key by key
+    s = FQA(n_alpha=31, n_mach=7).settings_for({"configuration.fqa.n_mach": 9})
+    assert (s.n_alpha, s.n_mach) == (31, 9)
+    with pytest.raises(TypeError, match="FQA has no setting 'n_alpa'"):
+        FQA(n_alpa=31)
+    with pytest.raises(TypeError, match="must be a FQASettings"):
+        FQA(settings={"n_alpha": 31})
+
+
 def test_settings_declaration_errors():
     with pytest.raises(TypeError, match="give kind="):
         setting(None)

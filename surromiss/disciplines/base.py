@@ -79,6 +79,10 @@ class Discipline:
         if not isinstance(base, self.Settings):
             raise TypeError(f"settings of {type(self).__name__} must be a {self.Settings.__name__}, "
                             f"got {type(base).__name__}")
+        unknown = sorted(set(overrides) - set(self.Settings.declarations()))
+        if unknown:
+            raise TypeError(f"{type(self).__name__} has no setting {unknown[0]!r}; its settings are "
+                            f"{', '.join(self.Settings.declarations())}")
         self.settings = dataclasses.replace(base, **overrides) if overrides else base
 
     def settings_for(self, inputs: Mapping[str, Any]):
