@@ -35,9 +35,10 @@ class CouplingSettings(Settings):
 
     tolerance: float = setting(1e-4, low=0.0, low_open=True,
                                doc="coupling-loop tolerance (scaled change of the feedback variables)")
-    max_iterations: int = setting(10, low=1, doc="coupling-loop sweep limit (10: HORUS-2B's FQA <-> EC loop "
-                                                 "converges in 2-3 sweeps; a loop that needs more is reported "
-                                                 "as not converged, a result in itself)")
+    max_iterations: int = setting(10, low=1, doc="coupling-loop sweep limit (10: the FQA <-> EC loop of "
+                                                 "examples/horus2b.toml and horus_family.toml converged in 1-2 "
+                                                 "sweeps at the nominal and 5 random designs; a loop that needs "
+                                                 "more is reported as not converged, a result in itself)")
     relaxation: float = setting(1.0, low=0.0, high=1.0, low_open=True,
                                 doc="under-relaxation of the feedback variables")
 
