@@ -18,10 +18,11 @@ import matplotlib
 matplotlib.use("Agg")
 import numpy as np  # noqa: E402
 
-from surromiss.demo import MissionFunction, example_mission  # noqa: E402
+from surromiss.demo import example_mission  # noqa: E402
 from surromiss.evaluate import ProcessRunner  # noqa: E402
+from surromiss.mda import MissionFunction  # noqa: E402
 from surromiss.mission import load_mission  # noqa: E402
-from surromiss.optimize import DesignSpace, DynamicStudy  # noqa: E402
+from surromiss.optimize import DynamicStudy  # noqa: E402
 from surromiss.report.files import atomic_savefig  # noqa: E402
 from surromiss.report.plots import history_figure, pareto_figure  # noqa: E402
 
@@ -41,12 +42,9 @@ def main(argv=None):
     budget = args.budget or (10 if args.quick else int(cfg.get("configuration.optimization.budget", 60)))
     objectives = list(cfg["configuration.optimization.objectives"])
     constraints = list(cfg.get("configuration.optimization.constraints", ()))
-    space = spec.design_space
     runner = ProcessRunner(n_workers=args.workers)
     try:
-        study = DynamicStudy(MissionFunction(spec), DesignSpace(tuple(space.names), tuple(space.lower),
-                                                                tuple(space.upper)),
-                             objectives, constraints, budget=budget, n_init=min(6 if args.quick else 12, budget),
+        study = DynamicStudy(MissionFunction(spec), spec.design_space, objectives, constraints, budget=budget, n_init=min(6 if args.quick else 12, budget),
                              batch_size=2 if args.quick else 8, runner=runner, as_dict=True,
                              pop_size=20 if args.quick else 60, n_gen=10 if args.quick else 60,
                              seed=int(cfg.get("configuration.optimization.seed", 0)), name="dynamic example")

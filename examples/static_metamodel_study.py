@@ -22,8 +22,9 @@ from pymoo.algorithms.moo.nsga2 import NSGA2  # noqa: E402
 from pymoo.core.problem import Problem  # noqa: E402
 from pymoo.optimize import minimize  # noqa: E402
 
-from surromiss.demo import MissionFunction, example_mission  # noqa: E402
+from surromiss.demo import example_mission  # noqa: E402
 from surromiss.evaluate import ProcessRunner, run_doe  # noqa: E402
+from surromiss.mda import MissionFunction  # noqa: E402
 from surromiss.mission import load_mission  # noqa: E402
 from surromiss.optimize import make_spec, nondominated_mask  # noqa: E402
 from surromiss.repository import Repository  # noqa: E402
@@ -68,9 +69,8 @@ def main(argv=None):
     runner = ProcessRunner(n_workers=args.workers)
     try:
         with Repository(out / "repository") as repo:
-            doe = run_doe(function, space, plan=cfg.get("configuration.doe.plan", "lhs"), n=n_doe,
+            doe = run_doe(function, plan=cfg.get("configuration.doe.plan", "lhs"), n=n_doe,
                           seed=int(cfg.get("configuration.doe.seed", 0)), runner=runner, store=repo,
-                          name=f"{spec.name} static DOE", source={"mission": spec.name, "example": "static"},
                           progress=False)
             X, Y = doe.sample_set.arrays(outputs)
         ok = np.all(np.isfinite(Y), axis=1)
@@ -79,7 +79,7 @@ def main(argv=None):
         cv = cross_validate_models({"kriging": Kriging()}, X, Y, cv=min(5, len(X)), input_names=list(space.names),
                                    output_names=outputs)
         model = Kriging().fit(X, Y)
-        res = minimize(SurrogateFront(model, problem, space.lower, space.upper),
+        res = minimize(SurrogateFront(model, problem, space.xl, space.xu),
                        NSGA2(pop_size=24 if args.quick else 80), ("n_gen", 15 if args.quick else 80), seed=1,
                        verbose=False)
         Xp = np.atleast_2d(res.X)

@@ -31,13 +31,10 @@ from surromiss.errors import ConfigError
 
 log = logging.getLogger(__name__)
 
-__all__ = ["DemoSettings", "DemoResult", "MissionFunction", "run_demo", "example_mission", "build_available_mda"]
+__all__ = ["DemoSettings", "DemoResult", "run_demo", "example_mission"]
 
 _FALLBACK_OBJECTIVES = ("maximize corridor_mean_width", "maximize stable_fraction", "maximize max_lift_to_drag",
                         "minimize mass")
-
-
-_WARNED: set = set()
 
 
 def example_mission(name: str = "horus2b") -> Path:
@@ -49,61 +46,6 @@ def example_mission(name: str = "horus2b") -> Path:
             return candidate
     raise ConfigError(f"the example mission {name!r} is not shipped with this installation "
                       f"(looked in examples/ and surromiss/data/missions/)")
-
-
-def build_available_mda(spec):
-    """``(mda, missing)``: the mission's MDA, or, when some of its disciplines are not
-    available in this installation, the MDA of those that are (``missing`` names the others)."""
-    from surromiss.mda import MDA, build_mda
-    from surromiss.mda.cases import builtin_disciplines, case_disciplines, instantiate
-
-    try:
-        return build_mda(spec), []
-    except ConfigError as exc:
-        if "no discipline named" not in str(exc):
-            raise
-    available = builtin_disciplines()
-    names = case_disciplines(spec)
-    missing = [n for n in names if n not in available]
-    disciplines = [instantiate(available[n], spec) for n in names if n in available]
-    key = tuple(missing)
-    if key not in _WARNED:  # once per process (workers build their own MDA)
-        _WARNED.add(key)
-        log.warning("disciplines not available: %s; the MDA runs without them", ", ".join(missing))
-    return MDA(disciplines, spec=spec), missing
-
-
-class MissionFunction:
-    """The true MDA as a picklable function ``f(design: dict[, case]) -> dict of floats``.
-
-    Figures of merit, flags (0/1), ``feasible`` and the total time; the MDA is built lazily
-    in each process (workers receive only the mission).
-    """
-
-    def __init__(self, spec):
-        self.spec = spec
-        self._mda = None
-
-    def __getstate__(self):
-        return {"spec": self.spec, "_mda": None}
-
-    @property
-    def mda(self):
-        if self._mda is None:
-            self._mda, _ = build_available_mda(self.spec)
-        return self._mda
-
-    def __call__(self, design, case=0):
-        if not isinstance(design, dict):
-            design = self.spec.design_space.to_dict(design)
-        record = self.mda.evaluate(design, int(case or 0))
-        out = {}
-        for key, value in record.items():
-            if isinstance(value, (bool, np.bool_)):
-                out[key] = float(value)
-            elif isinstance(value, (int, float, np.integer, np.floating)):
-                out[key] = float(value)
-        return out
 
 
 @dataclass(frozen=True)
@@ -294,8 +236,9 @@ def run_demo(mission=None, out_dir="surromiss-demo", settings: DemoSettings | No
         Default: a :class:`~surromiss.evaluate.ProcessRunner` with ``settings.workers`` processes.
     """
     from surromiss.evaluate import ProcessRunner, run_doe
+    from surromiss.mda import MissionFunction, build_available_mda
     from surromiss.mission import load_mission
-    from surromiss.optimize import DesignSpace, DynamicStudy, make_spec
+    from surromiss.optimize import DynamicStudy, make_spec
     from surromiss.report.plots import discipline_figures
     from surromiss.report.study import write_study_report
     from surromiss.repository import Repository, code_version
@@ -304,7 +247,7 @@ def run_demo(mission=None, out_dir="surromiss-demo", settings: DemoSettings | No
     settings.validate()
     spec = mission if hasattr(mission, "design_space") else load_mission(mission or example_mission())
     space = spec.design_space
-    if space.n_dim == 0:
+    if space.n_var == 0:
         raise ConfigError(f"mission {spec.name!r} has no optimization parameter: nothing to explore")
     out_dir = Path(out_dir)
     prog = _Progress(progress, 6)
@@ -337,10 +280,8 @@ def run_demo(mission=None, out_dir="surromiss-demo", settings: DemoSettings | No
         seed = settings.seed if settings.seed is not None else int(_cfg(spec, "configuration.doe.seed", 0))
         plan = _cfg(spec, "configuration.doe.plan", "lhs")
         prog.step(f"DOE: {n_doe} x {spec.n_cases} MDA evaluations ({plan}, seed {seed}, {settings.workers} workers)")
-        function = MissionFunction(spec)
-        doe = run_doe(function, space, plan=plan, n=n_doe, seed=seed, runner=runner, store=repo,
-                      cases=spec.cases if spec.n_cases > 1 else None, name=f"{spec.name} DOE",
-                      source={"mission": spec.name, "mission_version": mission_info["id"], "disciplines": mda.names},
+        function = MissionFunction(spec, allow_missing=True)
+        doe = run_doe(function, plan=plan, n=n_doe, seed=seed, runner=runner, store=repo,
                       parents=[mission_info["id"]], progress=progress)
         timings["doe_s"] = time.perf_counter() - t
         prog.note(f"sample set {doe.set_id}: {doe.n_ok} ok, {doe.n_failed} failed, {doe.wall_s:.1f} s")
@@ -359,8 +300,7 @@ def run_demo(mission=None, out_dir="surromiss-demo", settings: DemoSettings | No
         prog.step(f"dynamic NSGA-II study on {study_family or 'GP'} surrogates, from the {doe.n_ok} DOE samples: "
                   f"{budget} more true MDA evaluations, batches of {settings.batch_size}")
         from surromiss.surrogates import make_model
-        study = DynamicStudy(function, DesignSpace(tuple(space.names), tuple(space.lower), tuple(space.upper)),
-                             objectives, constraints, budget=budget, n_init=min(settings.n_init, budget),
+        study = DynamicStudy(function, space, objectives, constraints, budget=budget, n_init=min(settings.n_init, budget),
                              initial=_first_case(doe.sample_set),
                              batch_size=settings.batch_size, runner=runner, as_dict=True,
                              surrogate=make_model(study_family) if study_family else None,

@@ -91,7 +91,7 @@ def test_demo_front_is_verified_on_the_true_mda(demo):
     """Every front point of the stored study gives the same values when the MDA is run again."""
     import numpy as np
 
-    from surromiss.demo import MissionFunction
+    from surromiss.mda import MissionFunction
     from surromiss.mission import load_mission
     from surromiss.demo import example_mission
     from surromiss.repository import Repository

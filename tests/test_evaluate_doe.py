@@ -79,7 +79,7 @@ def test_rerun_evaluates_only_missing_and_retry_failed(tmp_path):
 
 
 def test_doe_validation(tmp_path):
-    with pytest.raises(ConfigError, match="lower bound must be below"):
+    with pytest.raises(ConfigError, match=r"variable .x1.: bounds must be finite with lower < upper, got \[1.0, 0.0\]"):
         run_doe(branin, {"x1": (1, 0)}, "lhs", 5, 0, SerialRunner(), tmp_path)
     with pytest.raises(ConfigError, match="flush_every"):
         run_doe(branin, BRANIN_SPACE, "lhs", 5, 0, SerialRunner(), tmp_path, flush_every=0)

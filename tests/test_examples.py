@@ -61,7 +61,7 @@ def test_example_missions():
 def test_mission_function_runs_the_second_case():
     import math
 
-    from surromiss.demo import MissionFunction
+    from surromiss.mda import MissionFunction
     from surromiss.mission import load_mission
 
     f = MissionFunction(load_mission(ROOT / "examples" / "horus_two_missions.toml"))

@@ -30,11 +30,11 @@ def test_design_space_and_with_design(horus_path):
     assert ds.names == ("system.cog.dx", "mission.entry.flight_path_angle")
     np.testing.assert_allclose(ds.lower, [-0.4, math.radians(-1.8)])
     np.testing.assert_allclose(ds.upper, [0.4, math.radians(-0.9)])
-    np.testing.assert_allclose(ds.nominal, [0.0, math.radians(-1.2)])
+    np.testing.assert_allclose(ds.nominal(), [0.0, math.radians(-1.2)])
     c = spec.with_design({"system.cog.dx": 0.25})
     assert c["system.cog.dx"] == 0.25
     assert c["mission.entry.flight_path_angle"] == pytest.approx(math.radians(-1.2))
-    assert spec.with_design([0.25, ds.nominal[1]]).hash() == c.hash()
+    assert spec.with_design([0.25, ds.nominal()[1]]).hash() == c.hash()
     assert spec.nominal().hash() != c.hash()
     with pytest.raises(ConfigError, match="not an optimization parameter"):
         spec.with_design({"system.vehicle.length": 20.0})

@@ -132,7 +132,7 @@ def test_pareto_and_capability_figures():
 
 
 def test_write_discipline_plots_on_the_horus_mda(tmp_path, horus_path):
-    from surromiss.demo import build_available_mda
+    from surromiss.mda import build_available_mda
     from surromiss.mission import load_mission
 
     spec = load_mission(horus_path)

@@ -48,10 +48,20 @@ def test_repo_errors_are_one_line(tmp_path, capsys):
     assert code == 2 and "not a surromiss catalog" in err and "Traceback" not in err
 
 
+class _QuadraticMission(QuadraticMDA):
+    """The quadratic stand-in described as a mission function is (design space, cases, source)."""
+
+    def __init__(self, spec):
+        super().__init__()
+        self.design_space = spec.design_space
+        self.cases = spec.cases if spec.n_cases > 1 else None
+        self.source = {"mission": spec.name, "mission_hash": spec.hash()}
+
+
 def test_doe_command_runs_and_resumes(tmp_path, capsys, horus_path, monkeypatch):
     import surromiss.commands.doe as doe_cmd
 
-    monkeypatch.setattr(doe_cmd, "_build_function", lambda spec: QuadraticMDA())
+    monkeypatch.setattr(doe_cmd, "_build_function", _QuadraticMission)
     repo = str(tmp_path / "repo")
     argv = ["doe", str(horus_path), "--n", "12", "--plan", "lhs", "--seed", "0", "--workers", "1",
             "--repo", repo, "--json"]

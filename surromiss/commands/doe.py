@@ -34,11 +34,13 @@ def register(subparsers):
 
 def _build_function(spec):
     try:
-        from surromiss.mda import build_mda
+        from surromiss.mda import MissionFunction
     except ImportError as exc:
         raise ConfigError(f"the MDA (surromiss.mda) is not available in this installation: {exc}") \
             from None
-    return build_mda(spec)
+    function = MissionFunction(spec)
+    _ = function.mda  # a mission whose MDA cannot be built fails here, before any file is written
+    return function
 
 
 def run(args) -> int:
@@ -50,14 +52,12 @@ def run(args) -> int:
         raise ConfigError("--workers sets local workers; with a remote --scheduler the cluster "
                           "decides (drop one of the two)")
     spec = surromiss.load_mission(args.file)
-    mda = _build_function(spec)
+    function = _build_function(spec)
     repo = Repository(args.repo)
     version = repo.save_mission(spec)
     runner = make_runner(workers=args.workers, scheduler=args.scheduler, timeout=args.timeout)
     try:
-        report = run_doe(mda.evaluate, spec.design_space, args.plan, args.n, args.seed, runner, repo,
-                         cases=spec.cases, name=spec.name,
-                         source={"mission": spec.name, "mission_version": version["id"]},
+        report = run_doe(function, plan=args.plan, n=args.n, seed=args.seed, runner=runner, store=repo,
                          parents=[version["id"]], retry_failed=args.retry_failed,
                          progress=False if (args.no_progress or args.json) else None)
     finally:

@@ -13,7 +13,6 @@ from __future__ import annotations
 import os
 import sys
 
-import numpy as np
 
 from surromiss.commands._common import print_json, print_table
 from surromiss.errors import ConfigError
@@ -58,10 +57,10 @@ def register(subparsers):
 
 def _mission_function(spec):
     try:
-        from surromiss.demo import MissionFunction
+        from surromiss.mda import MissionFunction
     except ImportError as exc:
         raise ConfigError(f"the MDA (surromiss.mda) is not available in this installation: {exc}") from None
-    return MissionFunction(spec)
+    return MissionFunction(spec, allow_missing=True)
 
 
 def _settings(args, spec):
@@ -85,15 +84,16 @@ def _settings(args, spec):
 
 def run(args) -> int:
     import surromiss
-    from surromiss.optimize import DesignSpace, DynamicStudy, StaticStudy, common_feasible_space
+    from surromiss.optimize import DynamicStudy, StaticStudy, common_feasible_space
     from surromiss.optimize.mapping import OutputModels, performance_maps
     from surromiss.optimize.problems import archive_arrays
     from surromiss.optimize.result import write_json_atomic
 
     spec = surromiss.load_mission(args.file)
     objectives, constraints, budget, seed = _settings(args, spec)
-    ds = spec.design_space
-    space = DesignSpace(tuple(ds.names), tuple(np.asarray(ds.lower, float)), tuple(np.asarray(ds.upper, float)))
+    space = spec.design_space
+    if space.n_var == 0:
+        raise ConfigError(f"mission {spec.name!r} has no optimization parameter: nothing to optimise")
     function = _mission_function(spec)
     n_cases = int(getattr(spec, "n_cases", 1))
     study_function = function

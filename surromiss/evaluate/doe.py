@@ -20,6 +20,7 @@ from typing import Callable
 import numpy as np
 import pandas as pd
 
+from surromiss.design_space import DesignSpace
 from surromiss.errors import ConfigError
 from surromiss.evaluate.base import Runner
 from surromiss.evaluate.calls import DesignCall
@@ -27,40 +28,11 @@ from surromiss.evaluate.result import Result
 from surromiss.repository import Repository, SampleSet, code_version, content_hash, sample_id
 from surromiss.repository.catalog import utc_now
 from surromiss.repository.samples import META_COLUMNS
-from surromiss.sampling import _normalise_plan, check_bounds, expand_cases, sample
+from surromiss.sampling import _normalise_plan, expand_cases, sample
 
 log = logging.getLogger(__name__)
 
-__all__ = ["Doe", "DoeReport", "run_doe", "as_space"]
-
-
-@dataclass(frozen=True)
-class _Space:
-    names: list
-    lower: np.ndarray
-    upper: np.ndarray
-    units: list
-
-
-def as_space(design_space) -> _Space:
-    """Accept a mission design space (``.names``, ``.lower``, ``.upper``, optional ``.units``)
-    or a dict ``{name: (lower, upper)}``."""
-    if isinstance(design_space, dict):
-        names = [str(k) for k in design_space]
-        b = check_bounds([design_space[k] for k in design_space])
-        units = [""] * len(names)
-    else:
-        try:
-            names = [str(k) for k in design_space.names]
-            b = check_bounds(np.column_stack([np.asarray(design_space.lower, dtype=float),
-                                              np.asarray(design_space.upper, dtype=float)]))
-        except AttributeError as exc:
-            raise ConfigError("The design space must have .names, .lower and .upper, or be a dict "
-                              "{name: (lower, upper)}.") from exc
-        units = [str(u) for u in getattr(design_space, "units", [""] * len(names))]
-    if len(names) != b.shape[0] or len(set(names)) != len(names):
-        raise ConfigError(f"The design space needs one unique name per parameter, got {names}.")
-    return _Space(names, b[:, 0].copy(), b[:, 1].copy(), units)
+__all__ = ["Doe", "DoeReport", "run_doe"]
 
 
 def _function_name(function) -> str:
@@ -135,20 +107,31 @@ def _outputs(value, reserved) -> dict:
 class Doe:
     """A DOE definition; :meth:`run` evaluates it (see :func:`run_doe` for the parameters)."""
 
-    def __init__(self, function: Callable, design_space, plan="lhs", n=100, seed=0, *,
+    def __init__(self, function: Callable, design_space=None, plan="lhs", n=100, seed=0, *,
                  cases=None, plan_options=None, name=None, source=None, parents=()):
+        if not callable(function):
+            raise ConfigError(f"The DOE function must be callable, got {type(function).__name__}.")
         self.function = function
-        self.space = as_space(design_space)
+        if design_space is None:
+            design_space = getattr(function, "design_space", None)
+            if design_space is None:
+                raise ConfigError("The DOE needs a design space: pass design_space, or a function with a "
+                                  ".design_space (e.g. surromiss.mda.MissionFunction).")
+        self.space = DesignSpace.coerce(design_space)
+        if self.space.n_var == 0:
+            raise ConfigError("The design space of a DOE needs at least one variable.")
         self.plan = _normalise_plan(plan)
         self.n = n
         self.seed = seed
+        if cases is None:
+            cases = getattr(function, "cases", None)
         self.cases = None if cases is None else [dict(c) for c in cases] or [{}]
         self.plan_options = dict(plan_options or {})
-        self.source = dict(source) if source is not None else {"function": _function_name(function)}
+        if source is None:
+            source = getattr(function, "source", None) or {"function": _function_name(function)}
+        self.source = dict(source)
         self.name = name or self.source.get("mission") or self.source.get("function")
         self.parents = list(parents)
-        if not callable(function):
-            raise ConfigError(f"The DOE function must be callable, got {type(function).__name__}.")
         self._points = None
 
     @property
@@ -157,16 +140,12 @@ class Doe:
 
     def points(self) -> np.ndarray:
         if self._points is None:
-            bounds = np.column_stack([self.space.lower, self.space.upper])
-            self._points = sample(self.plan, bounds, self.n, seed=self.seed, **self.plan_options)
+            self._points = sample(self.plan, self.space.bounds, self.n, seed=self.seed, **self.plan_options)
         return self._points
 
     def definition(self) -> dict:
         return {"plan": {"name": self.plan, "options": self.plan_options}, "n": self.n,
-                "seed": self.seed, "design_space": {"names": self.space.names,
-                                                    "lower": self.space.lower.tolist(),
-                                                    "upper": self.space.upper.tolist(),
-                                                    "units": self.space.units},
+                "seed": self.seed, "design_space": self.space.to_dict(),
                 "cases": self.cases, "source": self.source, "code_version": code_version()}
 
     @property
@@ -187,7 +166,7 @@ class Doe:
         return _run(self, runner, store, retry_failed, progress, flush_every, flush_interval)
 
 
-def run_doe(function, design_space, plan="lhs", n=100, seed=0, runner=None, store=None, *,
+def run_doe(function, design_space=None, plan="lhs", n=100, seed=0, runner=None, store=None, *,
             cases=None, plan_options=None, name=None, source=None, parents=(), retry_failed=False,
             progress=None, flush_every=50, flush_interval=5.0) -> DoeReport:
     """Evaluate ``function`` on a sampling plan and store the sample set (resumable).
@@ -197,9 +176,13 @@ def run_doe(function, design_space, plan="lhs", n=100, seed=0, runner=None, stor
     function : callable
         ``function(design: dict[name -> value]) -> dict`` of outputs, or with ``cases``,
         ``function(design, case=k)``. Must be picklable for parallel runners. A raised
-        exception is recorded for that sample and the DOE goes on.
-    design_space : object or dict
-        ``.names``, ``.lower``, ``.upper`` (SI), optional ``.units``; or ``{name: (lo, hi)}``.
+        exception is recorded for that sample and the DOE goes on. A function may describe
+        itself with ``.design_space``, ``.cases`` and ``.source`` (as
+        :class:`surromiss.mda.MissionFunction` does): they are the defaults of the arguments
+        of the same names, so every entry point running it gives the same sample set.
+    design_space : DesignSpace, dict or None
+        A :class:`~surromiss.design_space.DesignSpace` or ``{name: (lower, upper)}`` (SI);
+        None takes ``function.design_space``.
     plan, n, seed, plan_options
         The sampling plan (see :func:`surromiss.sampling.sample`).
     runner : Runner, optional
@@ -208,9 +191,11 @@ def run_doe(function, design_space, plan="lhs", n=100, seed=0, runner=None, stor
         Where the set goes (``store/doe/<id>/``); None is the default repository.
     cases : list of dict, optional
         Mission cases (variant parameters); every point is evaluated for every case.
+        Default ``function.cases`` (None: no cases).
     name, source, parents
-        Catalog name; what the function is (e.g. ``{"mission": ..., "mission_version": id}``,
-        part of the set's id); catalog ids it derives from.
+        Catalog name; what the function is (e.g. ``{"mission": ..., "mission_hash": ...}``,
+        part of the set's id; default ``function.source``, else the function's qualified
+        name); catalog ids it derives from.
     retry_failed : bool, default False
         Evaluate again the samples that failed in an earlier run.
     progress : bool or None
@@ -273,7 +258,7 @@ def _run(doe: Doe, runner, store, retry_failed, progress, flush_every, flush_int
     set_id = content_hash(definition)
     design = doe.design()
     manifest = dict(definition, id=set_id, name=doe.name, created=started, status="running",
-                    inputs=doe.space.names, n_samples=len(design), runs=[])
+                    inputs=list(doe.space.names), n_samples=len(design), runs=[])
     ss = repo.create_sample_set(manifest, design, parents=doe.parents)
     stored = ss.design()
     if not stored["sample_id"].equals(design["sample_id"]):

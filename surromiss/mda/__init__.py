@@ -3,6 +3,7 @@
 from surromiss.mda.assembly import DSM, MDA, MDAResult
 from surromiss.mda.coupling import CouplingSettings
 from surromiss.mda.figures import FIGURES, FLAGS
+from surromiss.mda.function import MissionFunction
 from surromiss.mda.graph import DisciplineGraph, build_graph
 
 
@@ -13,5 +14,12 @@ def build_mda(spec, disciplines=None, coupling=None, cache_size=256):
     return _build(spec, disciplines=disciplines, coupling=coupling, cache_size=cache_size)
 
 
-__all__ = ["DSM", "MDA", "MDAResult", "CouplingSettings", "DisciplineGraph", "FIGURES", "FLAGS", "build_graph",
-           "build_mda"]
+def build_available_mda(spec):
+    """``(mda, missing)``: the mission's MDA without the disciplines not installed here."""
+    from surromiss.mda.cases import build_available_mda as _build
+
+    return _build(spec)
+
+
+__all__ = ["DSM", "MDA", "MDAResult", "CouplingSettings", "DisciplineGraph", "FIGURES", "FLAGS", "MissionFunction",
+           "build_available_mda", "build_graph", "build_mda"]

@@ -109,6 +109,14 @@ class MDA:
 
     __call__ = evaluate
 
+    def as_function(self):
+        """This MDA as a picklable function of one design, floats out (a :class:`MissionFunction`)."""
+        from surromiss.mda.function import MissionFunction
+
+        if self.spec is None:
+            raise ConfigError("this MDA has no mission spec: it has no design space to be a function of")
+        return MissionFunction(self.spec, mda=self)
+
     def run(self, inputs: Mapping[str, Any]) -> MDAResult:
         """Run all disciplines on ``inputs`` (a concrete mission or any mapping of inputs)."""
         values: dict[str, Any] = dict(inputs)

@@ -107,3 +107,25 @@ def build_mda(spec, disciplines: Mapping[str, Discipline] | None = None, couplin
     if coupling is None:
         coupling = CouplingSettings.from_values(nominal.section("configuration.mda"))
     return MDA(result, spec=spec, coupling=coupling, cache_size=cache_size)
+
+
+_WARNED: set = set()
+
+
+def build_available_mda(spec):
+    """``(mda, missing)``: the mission's MDA, or, when some of its disciplines are not
+    available in this installation, the MDA of those that are (``missing`` names the others)."""
+    try:
+        return build_mda(spec), []
+    except ConfigError as exc:
+        if "no discipline named" not in str(exc):
+            raise
+    available = builtin_disciplines()
+    names = case_disciplines(spec)
+    missing = [n for n in names if n not in available]
+    disciplines = [instantiate(available[n], spec) for n in names if n in available]
+    key = tuple(missing)
+    if key not in _WARNED:  # once per process (workers build their own MDA)
+        _WARNED.add(key)
+        log.warning("disciplines not available: %s; the MDA runs without them", ", ".join(missing))
+    return MDA(disciplines, spec=spec), missing

@@ -1,8 +1,8 @@
 """The user module: mission files, parameter kinds, the design space."""
 
+from surromiss.design_space import DesignSpace
 from surromiss.mission.spec import (
     ConcreteMission,
-    DesignSpace,
     MissionSpec,
     Parameter,
     load_mission,

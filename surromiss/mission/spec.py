@@ -11,11 +11,10 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Mapping
 
-import numpy as np
-
+from surromiss.design_space import DesignSpace
 from surromiss.errors import ConfigError
 from surromiss.mission.schema import Field, check_sections, schema
-from surromiss.mission.units import DISPLAY_UNITS, parse_quantity, to_display
+from surromiss.mission.units import DISPLAY_UNITS, parse_quantity, parse_unit, to_display
 
 _KIND_KEYS = {"variant", "lower", "upper", "value"}
 
@@ -58,47 +57,6 @@ class Parameter:
         if self.kind == "optimization":
             out["lower"], out["upper"] = disp(self.lower), disp(self.upper)
         return out
-
-
-@dataclass(frozen=True)
-class DesignSpace:
-    """The optimization parameters of a mission: names (dotted paths), SI bounds, nominal."""
-
-    names: tuple
-    lower: np.ndarray
-    upper: np.ndarray
-    nominal: np.ndarray
-    dimensions: tuple
-    units: tuple
-
-    @property
-    def n_dim(self) -> int:
-        return len(self.names)
-
-    @property
-    def bounds(self) -> np.ndarray:
-        return np.column_stack([self.lower, self.upper])
-
-    def to_dict(self, x) -> dict:
-        """Design vector (SI) -> ``{path: value}``."""
-        x = np.asarray(x, dtype=float).reshape(-1)
-        if x.size != self.n_dim:
-            raise ConfigError(f"design vector has {x.size} values, expected {self.n_dim} ({', '.join(self.names)})")
-        return dict(zip(self.names, map(float, x)))
-
-    def to_array(self, design: Mapping[str, float]) -> np.ndarray:
-        missing = [n for n in self.names if n not in design]
-        if missing:
-            raise ConfigError(f"design lacks {', '.join(missing)}")
-        return np.array([float(design[n]) for n in self.names])
-
-    def describe(self) -> list[dict]:
-        rows = []
-        for i, n in enumerate(self.names):
-            f = lambda v: to_display(v, self.dimensions[i])[0]  # noqa: E731
-            rows.append({"name": n, "lower": f(self.lower[i]), "upper": f(self.upper[i]),
-                         "nominal": f(self.nominal[i]), "unit": self.units[i]})
-        return rows
 
 
 class ConcreteMission(Mapping):
@@ -172,15 +130,11 @@ class MissionSpec:
 
     @property
     def design_space(self) -> DesignSpace:
+        """The optimization parameters: SI bounds, declared nominal, display units (degrees for angles)."""
         opt = [p for p in self.parameters.values() if p.kind == "optimization"]
-        return DesignSpace(
-            names=tuple(p.path for p in opt),
-            lower=np.array([p.lower for p in opt], dtype=float),
-            upper=np.array([p.upper for p in opt], dtype=float),
-            nominal=np.array([p.value for p in opt], dtype=float),
-            dimensions=tuple(p.field.dimension for p in opt),
-            units=tuple(p.unit for p in opt),
-        )
+        return DesignSpace(tuple(p.path for p in opt), [p.lower for p in opt], [p.upper for p in opt],
+                           nominal=[p.value for p in opt], units=tuple(p.unit for p in opt),
+                           factors=[parse_unit(p.unit).factor if p.unit else 1.0 for p in opt])
 
     @property
     def n_cases(self) -> int:
@@ -197,9 +151,9 @@ class MissionSpec:
         """A concrete spec for one design point (``{path: value}`` or a vector) and case."""
         space = self.design_space
         if design is None:
-            design = dict(zip(space.names, map(float, space.nominal)))
+            design = space.as_design(space.nominal())
         elif not isinstance(design, Mapping):
-            design = space.to_dict(design)
+            design = space.as_design(design)
         design = {k: float(v) for k, v in design.items()}
         unknown = [k for k in design if k not in space.names]
         if unknown:

@@ -1,4 +1,5 @@
-"""Objectives, constraints and design space of a study, parsed from short strings.
+"""Objectives and constraints of a study, parsed from short strings (the design space is
+:class:`surromiss.design_space.DesignSpace`, re-exported here).
 
 Objectives read ``"minimize dry_mass"`` / ``"maximize footprint_area"`` (``min``/``max``
 are accepted). Constraints read ``"corridor_min_width >= 0"``, ``"q_max <= 1.2e6"``, or a
@@ -16,7 +17,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from surromiss.design_space import DesignSpace
 from surromiss.errors import ConfigError
+
+__all__ = ["Constraint", "DesignSpace", "Objective", "ProblemSpec", "make_spec", "parse_constraint",
+           "parse_objective"]
 
 _NAME = r"[A-Za-z_][A-Za-z0-9_.:/\-]*"
 _OBJ_RE = re.compile(rf"^\s*(minimize|minimise|min|maximize|maximise|max)\s+({_NAME})\s*$", re.I)
@@ -146,65 +151,6 @@ def parse_constraint(text) -> Constraint:
             f"cannot read constraint {text!r}: expected 'NAME >= VALUE', 'NAME <= VALUE', 'FLAG' or 'not FLAG'."
         )
     return Constraint(m.group(2), "false" if m.group(1) else "true")
-
-
-@dataclass(frozen=True)
-class DesignSpace:
-    """Box of the design variables.
-
-    Parameters
-    ----------
-    names : tuple of str
-    lower, upper : tuple of float
-        Bounds, ``lower < upper`` for each variable.
-    """
-
-    names: tuple
-    lower: tuple
-    upper: tuple
-
-    def __post_init__(self):
-        names, lo, up = tuple(self.names), tuple(map(float, self.lower)), tuple(map(float, self.upper))
-        object.__setattr__(self, "names", names)
-        object.__setattr__(self, "lower", lo)
-        object.__setattr__(self, "upper", up)
-        if not names:
-            raise ConfigError("the design space needs at least one variable.")
-        if len(set(names)) != len(names):
-            raise ConfigError(f"design variable names must be unique, got {list(names)}.")
-        if not (len(lo) == len(up) == len(names)):
-            raise ConfigError("the design space needs one lower and one upper bound per variable.")
-        for n, a, b in zip(names, lo, up):
-            if not (math.isfinite(a) and math.isfinite(b) and a < b):
-                raise ConfigError(f"design variable {n!r}: bounds must be finite with lower < upper, got [{a}, {b}].")
-
-    @classmethod
-    def from_bounds(cls, lower, upper, names=None):
-        lower, upper = np.atleast_1d(lower).astype(float), np.atleast_1d(upper).astype(float)
-        if names is None:
-            names = tuple(f"x{i + 1}" for i in range(len(lower)))
-        return cls(tuple(names), tuple(lower), tuple(upper))
-
-    @property
-    def n_var(self) -> int:
-        return len(self.names)
-
-    @property
-    def xl(self):
-        return np.array(self.lower)
-
-    @property
-    def xu(self):
-        return np.array(self.upper)
-
-    def to_unit(self, X):
-        return (np.asarray(X, dtype=float) - self.xl) / (self.xu - self.xl)
-
-    def from_unit(self, U):
-        return self.xl + np.asarray(U, dtype=float) * (self.xu - self.xl)
-
-    def nominal(self):
-        return 0.5 * (self.xl + self.xu)
 
 
 @dataclass(frozen=True)

@@ -21,7 +21,8 @@ from pathlib import Path
 
 import numpy as np
 
-from surromiss.errors import StoreError
+from surromiss.design_space import DesignSpace
+from surromiss.errors import ConfigError, StoreError
 from surromiss.report.html import HTMLReport
 
 log = logging.getLogger(__name__)
@@ -200,8 +201,9 @@ def _doe(page, repo, data, prov):
     failures = m.get("failures") or []
     if failures:
         sec.table(failures[:20], ["point", "case", "type", "message"])
-    names = list(m.get("inputs") or (m.get("design_space") or {}).get("names") or [])
-    units = list((m.get("design_space") or {}).get("units") or [""] * len(names))
+    space = _stored_space(m)
+    names = list(space.names) if space is not None else list(m.get("inputs") or [])
+    units = list(space.units) if space is not None else None
     outputs = [o for o in (prov.get("objectives") or []) + (prov.get("constraints") or [])]
     from surromiss.optimize import parse_constraint, parse_objective
 
@@ -311,17 +313,24 @@ def _feasible_rows(result, F, ev):
     return ok
 
 
-def _design_units(repo, data, prov) -> dict:
-    """``{design variable: display unit}`` from the study's sample set (angles shown in degrees)."""
+def _stored_space(manifest):
+    """The design space a sample set's manifest records, None when it records none readable."""
+    try:
+        return DesignSpace.from_dict(manifest.get("design_space"))
+    except ConfigError:
+        return None
+
+
+def _design_space(repo, data, prov):
+    """The design space of the study's sample set (its display units), None when not found."""
     sid = data["item"]["meta"].get("sample_set_id") or (prov.get("sample_set") or {}).get("id")
     try:
-        space = repo.sample_set(sid).manifest.get("design_space") or {} if sid else {}
+        return _stored_space(repo.sample_set(sid).manifest) if sid else None
     except StoreError:
-        return {}
-    return dict(zip(space.get("names") or [], space.get("units") or []))
+        return None
 
 
-def _verification(page, result, units=None):
+def _verification(page, result, space=None):
     sec = page.section("Verification")
     if not result:
         sec.not_computed("verification", "the study holds no result")
@@ -332,8 +341,9 @@ def _verification(page, result, units=None):
         sec.not_computed("verification table", "the study found no feasible design to verify")
         return
     vnames = result.get("variable_names") or [f"x{i + 1}" for i in range(len(X[0]))]
-    units = units or {}
-    shown = [f"{n} [{units[n]}]" if units.get(n) else n for n in vnames]
+    known = space is not None and list(space.names) == list(vnames)
+    display = space.to_display if known else np.asarray
+    shown = [f"{n} [{u}]" if u else n for n, u in zip(vnames, space.units)] if known else list(vnames)
     onames = result.get("objective_names") or []
     pred = result.get("predicted") or {}
     PF, ERR, src = pred.get("F") or [], pred.get("error") or [], pred.get("source") or []
@@ -341,8 +351,7 @@ def _verification(page, result, units=None):
     trusted = front.get("trusted") or []
     rows = []
     for k, x in enumerate(X):
-        row = {h: (math.degrees(v) if units.get(n) == "deg" and v is not None else v)
-               for h, n, v in zip(shown, vnames, x)}
+        row = dict(zip(shown, display(np.array(x, dtype=float)).tolist()))
         for j, o in enumerate(onames):
             row[f"{o} predicted"] = PF[k][j] if k < len(PF) else None
             row[f"{o} true"] = front["F"][k][j]
@@ -410,7 +419,7 @@ def build_study_report(repo, ref) -> HTMLReport:
         ("doe", lambda: _doe(page, repo, data, prov)),
         ("accuracy", lambda: _accuracy(page, repo, data, prov)),
         ("pareto", lambda: _pareto(page, result)),
-        ("verification", lambda: _verification(page, result, _design_units(repo, data, prov))),
+        ("verification", lambda: _verification(page, result, _design_space(repo, data, prov))),
         ("provenance", lambda: _provenance(page, data, prov)),
     ]
     for name, make in sections:
