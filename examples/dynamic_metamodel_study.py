@@ -44,7 +44,8 @@ def main(argv=None):
     constraints = list(cfg.get("configuration.optimization.constraints", ()))
     runner = ProcessRunner(n_workers=args.workers)
     try:
-        study = DynamicStudy(MissionFunction(spec), spec.design_space, objectives, constraints, budget=budget, n_init=min(6 if args.quick else 12, budget),
+        study = DynamicStudy(MissionFunction(spec), spec.design_space, objectives, constraints, budget=budget,
+                             n_init=min(6 if args.quick else 12, budget),
                              batch_size=2 if args.quick else 8, runner=runner, as_dict=True,
                              pop_size=20 if args.quick else 60, n_gen=10 if args.quick else 60,
                              seed=int(cfg.get("configuration.optimization.seed", 0)), name="dynamic example")
