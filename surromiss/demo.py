@@ -236,7 +236,7 @@ def run_demo(mission=None, out_dir="surromiss-demo", settings: DemoSettings | No
         Default: a :class:`~surromiss.evaluate.ProcessRunner` with ``settings.workers`` processes.
     """
     from surromiss.evaluate import ProcessRunner, run_doe
-    from surromiss.mda import MissionFunction, build_available_mda
+    from surromiss.mda import build_available_mda
     from surromiss.mission import load_mission
     from surromiss.optimize import DynamicStudy, make_spec
     from surromiss.report.plots import discipline_figures
@@ -280,7 +280,7 @@ def run_demo(mission=None, out_dir="surromiss-demo", settings: DemoSettings | No
         seed = settings.seed if settings.seed is not None else int(_cfg(spec, "configuration.doe.seed", 0))
         plan = _cfg(spec, "configuration.doe.plan", "lhs")
         prog.step(f"DOE: {n_doe} x {spec.n_cases} MDA evaluations ({plan}, seed {seed}, {settings.workers} workers)")
-        function = MissionFunction(spec, allow_missing=True)
+        function = mda.as_function()  # workers get this MDA (26 kB pickled) instead of building theirs
         doe = run_doe(function, plan=plan, n=n_doe, seed=seed, runner=runner, store=repo,
                       parents=[mission_info["id"]], progress=progress)
         timings["doe_s"] = time.perf_counter() - t

@@ -34,13 +34,11 @@ def register(subparsers):
 
 def _build_function(spec):
     try:
-        from surromiss.mda import MissionFunction
+        from surromiss.mda import build_mda
     except ImportError as exc:
         raise ConfigError(f"the MDA (surromiss.mda) is not available in this installation: {exc}") \
             from None
-    function = MissionFunction(spec)
-    _ = function.mda  # a mission whose MDA cannot be built fails here, before any file is written
-    return function
+    return build_mda(spec).as_function()
 
 
 def run(args) -> int:
