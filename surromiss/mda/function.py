@@ -16,6 +16,8 @@ import numbers
 
 import numpy as np
 
+from surromiss.errors import ConfigError
+
 __all__ = ["MissionFunction", "function_outputs"]
 
 
@@ -71,8 +73,6 @@ class MissionFunction:
 
     def __init__(self, spec, *, allow_missing=False, mda=None):
         if not hasattr(spec, "design_space"):
-            from surromiss.errors import ConfigError
-
             raise ConfigError(f"A MissionFunction needs a MissionSpec, got {type(spec).__name__}.")
         self.spec = spec
         self.allow_missing = bool(allow_missing)
