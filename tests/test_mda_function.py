@@ -81,7 +81,6 @@ class _StopAfterDoe(Exception):
     pass
 
 
-@pytest.mark.slow  # ~30 s: three DOEs of the HORUS-2B MDA and the demo's nominal MDA
 def test_the_same_doe_from_the_cli_the_library_and_the_demo_is_the_same_sample_set(tmp_path, capsys, monkeypatch):
     import surromiss.optimize
     from surromiss.demo import DemoSettings, run_demo
