@@ -30,17 +30,17 @@ def main():
     from surromiss.environment import US76, Planet
     from surromiss.trajopt import solve
     from surromiss.trajopt.problems.brachistochrone import brachistochrone, closed_form
-    from surromiss.trajopt.problems.crossrange import CrossrangeSettings, boundary_loads, max_crossrange_problem
+    from surromiss.trajopt.problems.crossrange import boundary_loads, max_crossrange_problem, table11
     from surromiss.trajopt.problems.entry import EntryModel
     from surromiss.verification.crossrange import horus_vehicle
 
     rows = []
     veh = horus_vehicle()
     model = EntryModel(veh, US76(), Planet())
-    nf = boundary_loads(model, CrossrangeSettings())["final"]["load_factor"]
+    nf = boundary_loads(model, table11())["final"]["load_factor"]
     with threadpool_limits(1):
         for n in (100,):
-            s = CrossrangeSettings(n_intervals=n, max_load_factor=nf * (1 + 1e-4))
+            s = table11(n_intervals=n, max_load_factor=nf * (1 + 1e-4))
             t0 = time.perf_counter()
             prob = max_crossrange_problem(veh, US76(), Planet(), s, model=model)
             r = solve(prob, relaxed_start=True)
@@ -54,7 +54,7 @@ def main():
             for solver in ("ipopt", "slsqp"):
                 r = solve(brachistochrone(n_intervals=n), solver=solver)
                 rows.append(_row(f"brachistochrone {n} intervals", r, {"tf_rel_error": (r.phase().tf - cf) / cf}))
-        s = CrossrangeSettings(n_intervals=10, max_load_factor=nf * (1 + 1e-4))
+        s = table11(n_intervals=10, max_load_factor=nf * (1 + 1e-4))
         for solver in ("ipopt", "slsqp"):
             r = solve(max_crossrange_problem(veh, US76(), Planet(), s, model=model), solver=solver,
                       relaxed_start=True, max_iterations=500)

@@ -44,7 +44,7 @@ def fe_footprint(mission=HERE / "horus2b.toml", heading_deg=90.0):
 
 def main(argv=None):
     from surromiss.environment import US76, Planet
-    from surromiss.trajopt.problems.crossrange import CrossrangeSettings, boundary_loads
+    from surromiss.trajopt.problems.crossrange import boundary_loads, table11
     from surromiss.trajopt.problems.entry import EntryModel, EntryVehicle
     from surromiss.trajopt.problems.footprint import compare_with_fe, footprint_by_optimisation
 
@@ -58,7 +58,7 @@ def main(argv=None):
     fp, trim_line, values = fe_footprint()
     vehicle = EntryVehicle(float(values["mass"]), float(values["reference_area"]),
                            float(values["system.vehicle.nose_radius"]), trim_line, "HORUS-2B")
-    s = CrossrangeSettings(n_intervals=args.n_intervals)
+    s = table11(n_intervals=args.n_intervals)
     nf = boundary_loads(EntryModel(vehicle, US76(), Planet()), s)["final"]["load_factor"]
     s = s.with_(max_load_factor=max(s.max_load_factor, nf * (1 + 1e-4)))
     lons = np.linspace(np.nanmin(fp.longitude), np.nanmax(fp.longitude), args.n_down)

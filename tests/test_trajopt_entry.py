@@ -12,7 +12,7 @@ from surromiss.environment import US76, ExponentialAtmosphere, Planet
 from surromiss.errors import ConfigError
 from surromiss.trajopt.gnc import ProfileFit, export_profiles, fit_profile, trajectory_profiles
 from surromiss.trajopt.problems.crossrange import (CrossrangeSettings, boundary_loads, crossrange_angle,
-                                                   solve_max_crossrange)
+                                                   solve_max_crossrange, table11)
 from surromiss.trajopt.problems.entry import EntryModel, EntryVehicle
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -40,7 +40,7 @@ def test_entry_model_matches_closed_forms(horus):
 
 def test_final_point_alone_breaks_the_load_limit(horus):
     # the evidence for the infeasibility of Table 11 with the FQA trim line (alpha 45 deg)
-    ends = boundary_loads(EntryModel(horus, US76(), Planet()), CrossrangeSettings())
+    ends = boundary_loads(EntryModel(horus, US76(), Planet()), table11())
     f = ends["final"]
     assert f["mach"] == pytest.approx(1.99, abs=0.01)
     assert math.degrees(f["alpha"]) == pytest.approx(45.0, abs=0.1)
@@ -52,9 +52,9 @@ def test_final_point_alone_breaks_the_load_limit(horus):
 
 
 def test_crossrange_angle_is_latitude_for_an_equatorial_entry():
-    s = CrossrangeSettings()
+    s = table11()
     assert crossrange_angle(s, 0.15, 0.7) == pytest.approx(0.15, abs=1e-12)
-    s45 = CrossrangeSettings(entry_heading=math.radians(45.0))
+    s45 = table11(entry_heading=math.radians(45.0))
     # a point on the entry great circle has zero crossrange
     assert crossrange_angle(s45, math.asin(math.sin(0.5) * math.cos(math.radians(45.0))),
                             math.atan2(math.sin(0.5) * math.sin(math.radians(45.0)), math.cos(0.5))) == \
@@ -62,7 +62,7 @@ def test_crossrange_angle_is_latitude_for_an_equatorial_entry():
 
 
 def test_horus_max_crossrange_coarse_mesh(horus):
-    out = solve_max_crossrange(horus, US76(), Planet(), CrossrangeSettings(n_intervals=30))
+    out = solve_max_crossrange(horus, US76(), Planet(), table11(n_intervals=30))
     # as stated: infeasible (the final point's load); reported, with the smallest relaxation
     assert not out.attempts[0]["success"]
     assert out.relaxed and "max_load_factor" in out.relaxations[0]
@@ -81,9 +81,19 @@ def test_horus_max_crossrange_coarse_mesh(horus):
 
 def test_invalid_crossrange_settings():
     with pytest.raises(ConfigError, match="side"):
-        CrossrangeSettings(side="up")
+        table11(side="up")
     with pytest.raises(ConfigError, match="Bank limits"):
-        CrossrangeSettings(min_bank=1.0, max_bank=0.5)
+        table11(min_bank=1.0, max_bank=0.5)
+    with pytest.raises(TypeError, match="entry_altitude"):  # the conditions the schema requires have no default
+        CrossrangeSettings(n_intervals=10)
+
+
+def test_table11_is_the_paper_case_with_the_schema_bank_limits():
+    s = table11()
+    assert (s.entry_altitude, s.entry_velocity, s.final_altitude, s.final_velocity) == (100e3, 7500.0, 30e3, 600.0)
+    assert s.entry_heading == pytest.approx(math.radians(90.0))  # not the schema's 45 deg
+    assert (s.min_bank, s.max_bank, s.max_bank_rate) == pytest.approx(np.radians([1.0, 90.0, 5.0]))
+    assert (s.n_intervals, s.max_time, s.equilibrium_glide_velocity) == (80, 5000.0, 7000.0)
 
 
 def test_fit_profile_recovers_a_polynomial_and_round_trips(tmp_path):
@@ -108,7 +118,7 @@ def test_trajectory_profiles_of_an_entry(horus):
     from surromiss.trajopt import solve
     from surromiss.trajopt.problems.crossrange import max_crossrange_problem
 
-    s = CrossrangeSettings(n_intervals=20, max_load_factor=2.58)
+    s = table11(n_intervals=20, max_load_factor=2.58)
     r = solve(max_crossrange_problem(horus, US76(), Planet(), s), relaxed_start=True)
     assert r.success
     model = EntryModel(horus, US76(), Planet())

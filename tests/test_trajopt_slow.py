@@ -17,7 +17,7 @@ def test_fe_footprint_lies_inside_the_optimal_footprint():
     import importlib.util
 
     from surromiss.environment import US76, Planet
-    from surromiss.trajopt.problems.crossrange import CrossrangeSettings
+    from surromiss.trajopt.problems.crossrange import table11
     from surromiss.trajopt.problems.entry import EntryVehicle
     from surromiss.trajopt.problems.footprint import compare_with_fe, footprint_by_optimisation
 
@@ -27,8 +27,7 @@ def test_fe_footprint_lies_inside_the_optimal_footprint():
     fp, trim_line, values = fig12.fe_footprint()
     vehicle = EntryVehicle(26029.0, 110.0, 0.8, trim_line)
     lons = np.linspace(np.nanmin(fp.longitude), np.nanmax(fp.longitude), 3)
-    opt = footprint_by_optimisation(vehicle, US76(), Planet(), lons, CrossrangeSettings(n_intervals=25,
-                                                                                         max_load_factor=2.575))
+    opt = footprint_by_optimisation(vehicle, US76(), Planet(), lons, table11(n_intervals=25, max_load_factor=2.575))
     rows = compare_with_fe(opt, fp.latitude, fp.longitude)
     assert len(rows) == 6
     assert all(r["inside"] for r in rows), rows

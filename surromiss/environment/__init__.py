@@ -9,25 +9,22 @@ from surromiss.environment.atmosphere import (
     make_atmosphere,
 )
 from surromiss.environment.planet import EARTH, Planet
+from surromiss.mission.schema import MISSION
 
 
 def environment_from_mission(values):
     """``(atmosphere, planet)`` from the ``mission.environment.*`` entries of a mapping.
 
-    ``values`` is a concrete mission or a discipline's inputs (keys are dotted paths; absent or
-    ``None`` entries take the defaults: US76, Earth).
+    ``values`` is a concrete mission or a discipline's inputs (keys are dotted paths); absent or
+    ``None`` entries take the defaults declared in the mission schema (US76, Earth), which are
+    also those of :func:`make_atmosphere`, :class:`ExponentialAtmosphere` and :class:`Planet`.
     """
-
-    def get(key, default):
-        v = values.get(f"mission.environment.{key}")
-        return default if v is None else v
-
-    name = get("atmosphere", "us76")
-    options = {}
-    if name == "exponential":
-        options = {"surface_density": get("surface_density", 1.225), "scale_height": get("scale_height", 7200.0)}
-    planet = Planet(radius=get("planet_radius", 6371e3), mu=get("mu", 3.986004418e14),
-                    rotation_rate=get("rotation_rate", 7.2921159e-5))
+    given = {key: values.get(f"mission.environment.{key}") for key in MISSION["environment"]}
+    given = {key: v for key, v in given.items() if v is not None}
+    name = given.pop("atmosphere", MISSION["environment"]["atmosphere"].default)
+    options = {k: given[k] for k in ("surface_density", "scale_height") if k in given} if name == "exponential" else {}
+    planet = Planet(**{attr: given[key] for key, attr in (("planet_radius", "radius"), ("mu", "mu"),
+                                                         ("rotation_rate", "rotation_rate")) if key in given})
     return make_atmosphere(name, **options), planet
 
 

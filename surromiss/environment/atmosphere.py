@@ -16,6 +16,10 @@ from importlib import resources
 
 import numpy as np
 
+from surromiss.mission.schema import MISSION
+
+_ENVIRONMENT = MISSION["environment"]  # the declared defaults of mission.environment.*
+
 R_STAR = 8.31432  # J/(mol K), the US76 gas constant
 M0 = 28.9644e-3  # kg/mol, sea-level mean molar mass
 G0 = 9.80665  # m/s^2
@@ -253,7 +257,8 @@ class ExponentialAtmosphere(Atmosphere):
 
     name = "exponential"
 
-    def __init__(self, surface_density: float = 1.225, scale_height: float = 7200.0, temperature: float = 288.15):
+    def __init__(self, surface_density: float = _ENVIRONMENT["surface_density"].default,
+                 scale_height: float = _ENVIRONMENT["scale_height"].default, temperature: float = 288.15):
         for name, v in (("surface_density", surface_density), ("scale_height", scale_height), ("temperature", temperature)):
             if not (isinstance(v, (int, float)) and v > 0):
                 raise ValueError(f"The {name!r} parameter of ExponentialAtmosphere must be a number > 0, got {v!r}.")
@@ -272,7 +277,7 @@ class ExponentialAtmosphere(Atmosphere):
         return (ExponentialAtmosphere, (self.surface_density, self.scale_height, self.temperature_k))
 
 
-def make_atmosphere(name: str = "us76", **options) -> Atmosphere:
+def make_atmosphere(name: str = _ENVIRONMENT["atmosphere"].default, **options) -> Atmosphere:
     """Atmosphere by name: ``us76``, ``us76_smooth``, ``exponential``."""
     from surromiss.errors import ConfigError
 

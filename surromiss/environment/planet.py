@@ -6,10 +6,14 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from surromiss.mission.schema import MISSION
+
+_ENVIRONMENT = MISSION["environment"]  # the declared defaults of mission.environment.*
+
 
 @dataclass(frozen=True)
 class Planet:
-    """Spherical rotating planet (Earth by default, r_p = 6371 km as in the paper).
+    """Spherical rotating planet (Earth by default: the defaults of ``mission.environment``, r_p = 6371 km as in the paper).
 
     Parameters
     ----------
@@ -23,9 +27,9 @@ class Planet:
         Standard gravity for load factors [m/s^2].
     """
 
-    radius: float = 6371e3
-    mu: float = 3.986004418e14
-    rotation_rate: float = 7.2921159e-5
+    radius: float = _ENVIRONMENT["planet_radius"].default
+    mu: float = _ENVIRONMENT["mu"].default
+    rotation_rate: float = _ENVIRONMENT["rotation_rate"].default
     g0: float = 9.80665
 
     def __post_init__(self):

@@ -37,7 +37,7 @@ class NLPOutcome:
     extra: dict = field(default_factory=dict)
 
 
-def solve_ipopt(nlp, x0, *, max_iterations=3000, tolerance=1e-6, linear_solver="mumps", hessian="exact",
+def solve_ipopt(nlp, x0, *, max_iterations, tolerance, linear_solver="mumps", hessian="exact",
                 acceptable_tolerance=None, extra_options=None) -> NLPOutcome:
     """Solve with IPOPT (exact sparse Jacobian and Hessian of the Lagrangian from CasADi)."""
     capture = ipopt_log.isEnabledFor(logging.DEBUG)
@@ -81,7 +81,7 @@ def solve_ipopt(nlp, x0, *, max_iterations=3000, tolerance=1e-6, linear_solver="
     return NLPOutcome(z, status, converged, iters, elapsed, obj, "ipopt")
 
 
-def solve_slsqp(nlp, x0, *, max_iterations=500, tolerance=1e-6, max_variables=3000) -> NLPOutcome:
+def solve_slsqp(nlp, x0, *, max_iterations, tolerance, max_variables=3000) -> NLPOutcome:
     """Solve with SciPy's SLSQP (dense; for small problems) using CasADi's exact gradients."""
     from scipy.optimize import minimize
 

@@ -24,7 +24,10 @@ from dataclasses import asdict, dataclass
 import numpy as np
 from numpy.polynomial import chebyshev, polynomial
 
+from surromiss.disciplines.trajectory import TrajectorySettings
 from surromiss.errors import ConfigError
+
+_DEGREE = TrajectorySettings.default("profile_degree")
 
 FORMAT = "surromiss.gnc_profile/1"
 
@@ -96,7 +99,7 @@ class ProfileFit:
                    tuple(d["coefficients"]), d["rms_error"], d["max_error"], d["relative_rms_error"])
 
 
-def fit_profile(energy, values, *, quantity="drag", unit="m/s^2", degree: int = 8, basis: str = "chebyshev",
+def fit_profile(energy, values, *, quantity="drag", unit="m/s^2", degree: int = _DEGREE, basis: str = "chebyshev",
                 energy_range=None) -> ProfileFit:
     """Least-squares polynomial fit of ``values`` against specific ``energy``.
 
@@ -135,7 +138,7 @@ def fit_profile(energy, values, *, quantity="drag", unit="m/s^2", degree: int = 
                       float(np.max(np.abs(res))), rms / span)
 
 
-def trajectory_profiles(phase_solution, model=None, planet=None, *, degree: int = 8, n_samples: int = 400) -> dict:
+def trajectory_profiles(phase_solution, model=None, planet=None, *, degree: int = _DEGREE, n_samples: int = 400) -> dict:
     """Drag-vs-energy and bank-vs-energy profiles of an entry trajectory.
 
     ``phase_solution`` needs states ``h``, ``V`` (and ``sigma`` for the bank profile);

@@ -16,6 +16,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from surromiss.disciplines.trajectory import TrajectorySettings
 from surromiss.errors import ConfigError
 from surromiss.trajopt.backends import BACKENDS
 from surromiss.trajopt.problem import Problem
@@ -24,10 +25,15 @@ from surromiss.trajopt.transcription import decode, encode, transcribe
 
 log = logging.getLogger(__name__)
 
+_TO = TrajectorySettings()
+
 
 @dataclass(frozen=True)
 class SolverOptions:
     """Settings of :func:`solve` (validated on construction).
+
+    The options that the TO discipline exposes (``configuration.trajectory.*``) take their
+    defaults from :class:`~surromiss.disciplines.trajectory.TrajectorySettings`.
 
     Parameters
     ----------
@@ -49,13 +55,13 @@ class SolverOptions:
         IPOPT's Hessian (exact by automatic differentiation, or L-BFGS).
     """
 
-    solver: str = "ipopt"
-    max_iterations: int = 3000
-    tolerance: float = 1e-6
+    solver: str = _TO.solver
+    max_iterations: int = _TO.max_iterations
+    tolerance: float = _TO.tolerance
     feasibility_tolerance: float = 1e-6
-    relaxed_start: bool = False
-    mesh_refinement: bool = False
-    mesh_tolerance: float = 1e-5
+    relaxed_start: bool = _TO.relaxed_start
+    mesh_refinement: bool = _TO.mesh_refinement
+    mesh_tolerance: float = _TO.mesh_tolerance
     max_mesh_iterations: int = 3
     max_intervals: int = 400
     hessian: str = "exact"

@@ -49,12 +49,12 @@ def horus_vehicle(alpha_profile: str = "trim_line"):
     return EntryVehicle(26029.0, 110.0, 0.8, horus_trim_line(alpha_profile), "HORUS-2B")
 
 
-def solve_case(n_intervals: int = 80, alpha_profile: str = "trim_line", **settings):
+def solve_case(alpha_profile: str = "trim_line", **settings):
+    """The Table 11 solve (``settings`` override :func:`~surromiss.trajopt.problems.crossrange.table11`)."""
     from surromiss.environment import US76, Planet
-    from surromiss.trajopt.problems.crossrange import CrossrangeSettings, solve_max_crossrange
+    from surromiss.trajopt.problems.crossrange import solve_max_crossrange, table11
 
-    s = CrossrangeSettings(n_intervals=n_intervals, **settings)
-    return solve_max_crossrange(horus_vehicle(alpha_profile), US76(), Planet(), s)
+    return solve_max_crossrange(horus_vehicle(alpha_profile), US76(), Planet(), table11(**settings))
 
 
 def run():

@@ -22,19 +22,38 @@ from dataclasses import dataclass, replace
 import casadi as ca
 import numpy as np
 
+from surromiss.disciplines.trajectory import TrajectorySettings
 from surromiss.errors import ConfigError
 from surromiss.flight.eom import derivatives
+from surromiss.mission.schema import MISSION
 from surromiss.trajopt.problem import Control, Parameter, PathConstraint, Phase, Problem, State
 from surromiss.trajopt.problems.entry import EntryModel, EntryVehicle
 
 DEG = math.pi / 180.0
 
 
-@dataclass(frozen=True)
-class CrossrangeSettings:
-    """Boundary conditions, limits and discretisation (defaults: the paper's Table 11).
+_TO = TrajectorySettings()
 
-    Angles in radians, SI elsewhere. ``side`` is ``"left"`` (negative bank, crossrange to the
+
+def _mission_default(path: str):
+    """The default declared for ``mission.<path>`` in the mission schema."""
+    table, key = path.split(".")
+    return MISSION[table][key].default
+
+
+@dataclass(frozen=True, kw_only=True)
+class CrossrangeSettings:
+    """Boundary conditions, limits and discretisation of the crossrange problem (keywords only).
+
+    Angles in radians, SI elsewhere. The conditions that the mission schema requires have no
+    default here; those it declares with a default (entry latitude, longitude and heading, bank
+    limits and bank rate) take that default, and the settings of the TO discipline (``side``,
+    ``final_velocity_mode``, ``equilibrium_glide``, ``equilibrium_glide_velocity``,
+    ``n_intervals``, ``max_time``) take those of
+    :class:`~surromiss.disciplines.trajectory.TrajectorySettings`. :func:`table11` gives the
+    paper's case.
+
+    ``side`` is ``"left"`` (negative bank, crossrange to the
     north of an eastward entry) or ``"right"``. ``final_velocity`` is matched exactly when
     ``final_velocity_mode="fixed"``, or is an upper bound with ``"at_most"``.
     ``heat_flux_margin`` (W/m^2) is added to ``max_heat_flux`` (0 = the paper's limit; a
@@ -43,29 +62,29 @@ class CrossrangeSettings:
     the bank rate on singular arcs (1e-6: changes the crossrange by ~1e-4 rad at most; 0 = off).
     """
 
-    entry_altitude: float = 100e3
-    entry_velocity: float = 7500.0
-    entry_flight_path_angle: float = -1.2 * DEG
-    entry_latitude: float = 0.0
-    entry_longitude: float = 0.0
-    entry_heading: float = 90.0 * DEG
-    final_altitude: float = 30e3
-    final_velocity: float = 600.0
-    final_longitude: float | None = 39.0 * DEG
-    final_velocity_mode: str = "fixed"
-    max_heat_flux: float = 530e3
+    entry_altitude: float
+    entry_velocity: float
+    entry_flight_path_angle: float
+    entry_latitude: float = _mission_default("entry.latitude")
+    entry_longitude: float = _mission_default("entry.longitude")
+    entry_heading: float = _mission_default("entry.heading")
+    final_altitude: float
+    final_velocity: float
+    final_longitude: float | None = None
+    final_velocity_mode: str = _TO.final_velocity_mode
+    max_heat_flux: float
     heat_flux_margin: float = 0.0
-    max_dynamic_pressure: float = 10e3
-    max_load_factor: float = 2.5
-    min_bank: float = 1.0 * DEG
-    max_bank: float = 90.0 * DEG
-    max_bank_rate: float = 5.0 * DEG
-    side: str = "left"
-    equilibrium_glide: bool = True
-    equilibrium_glide_velocity: float = 7000.0
+    max_dynamic_pressure: float
+    max_load_factor: float
+    min_bank: float = _mission_default("constraints.min_bank")
+    max_bank: float = _mission_default("constraints.max_bank")
+    max_bank_rate: float = _mission_default("constraints.max_bank_rate")
+    side: str = _TO.side
+    equilibrium_glide: bool = _TO.equilibrium_glide
+    equilibrium_glide_velocity: float = _TO.equilibrium_glide_velocity
     equilibrium_glide_width: float = 100.0
-    n_intervals: int = 80
-    max_time: float = 5000.0
+    n_intervals: int = _TO.n_intervals
+    max_time: float = _TO.max_time
     bank_rate_regularisation: float = 1e-6
 
     def __post_init__(self):
@@ -90,6 +109,20 @@ class CrossrangeSettings:
 
     def with_(self, **changes) -> "CrossrangeSettings":
         return replace(self, **changes)
+
+
+TABLE11 = {"entry_altitude": 100e3, "entry_velocity": 7500.0, "entry_flight_path_angle": -1.2 * DEG,
+           "entry_heading": 90.0 * DEG, "final_altitude": 30e3, "final_velocity": 600.0,
+           "final_longitude": 39.0 * DEG, "max_heat_flux": 530e3, "max_dynamic_pressure": 10e3,
+           "max_load_factor": 2.5}
+"""The paper's Table 11 (HORUS-2B): an eastward entry along the Equator (heading 90 deg, not the
+schema's 45 deg of the corridor and footprint analyses) to a prescribed final longitude. Its
+bank limits (1-90 deg, 5 deg/s) are the mission schema's defaults, so they are not repeated here."""
+
+
+def table11(**changes) -> CrossrangeSettings:
+    """The paper's Table 11 case as :class:`CrossrangeSettings` (``changes`` override any field)."""
+    return CrossrangeSettings(**{**TABLE11, **changes})
 
 
 def _bank_bounds(s: CrossrangeSettings):
@@ -198,18 +231,18 @@ def entry_phase(model: EntryModel, s: CrossrangeSettings, *, name: str = "entry"
                  mayer=mayer, time_scale=1000.0, guess=guess if guess is not None else rough_guess(s))
 
 
-def max_crossrange_problem(vehicle: EntryVehicle, atmosphere, planet, settings: CrossrangeSettings | None = None,
+def max_crossrange_problem(vehicle: EntryVehicle, atmosphere, planet, settings: CrossrangeSettings,
                            guess=None, model: EntryModel | None = None) -> Problem:
     """The maximum-crossrange problem (Eq. 26) as a :class:`~surromiss.trajopt.Problem`."""
-    s = settings or CrossrangeSettings()
+    s = settings
     model = model or EntryModel(vehicle, atmosphere, planet)
     return Problem((entry_phase(model, s, guess=guess),), objective_scale=0.1, name="max_crossrange")
 
 
-def min_heat_flux_problem(vehicle: EntryVehicle, atmosphere, planet, settings: CrossrangeSettings | None = None,
+def min_heat_flux_problem(vehicle: EntryVehicle, atmosphere, planet, settings: CrossrangeSettings,
                           guess=None, model: EntryModel | None = None) -> Problem:
     """The smallest heat-flux limit that the boundary conditions and other limits allow."""
-    s = settings or CrossrangeSettings()
+    s = settings
     model = model or EntryModel(vehicle, atmosphere, planet)
     return Problem((entry_phase(model, s, heat_cap=True, objective="min_heat", guess=guess),),
                    objective_scale=1.0, name="min_heat_flux")
@@ -260,7 +293,7 @@ class CrossrangeOutcome:
         return bool(self.relaxations)
 
 
-def solve_max_crossrange(vehicle: EntryVehicle, atmosphere, planet, settings: CrossrangeSettings | None = None,
+def solve_max_crossrange(vehicle: EntryVehicle, atmosphere, planet, settings: CrossrangeSettings,
                          options=None, relax: bool = True, guess=None) -> CrossrangeOutcome:
     """Solve the maximum-crossrange problem; if infeasible, find and solve the smallest relaxation.
 
@@ -272,8 +305,8 @@ def solve_max_crossrange(vehicle: EntryVehicle, atmosphere, planet, settings: Cr
     """
     from surromiss.trajopt.solve import SolverOptions, solve
 
-    s = settings or CrossrangeSettings()
-    options = options or SolverOptions(relaxed_start=True)
+    s = settings
+    options = options or SolverOptions()
     model = EntryModel(vehicle, atmosphere, planet)
     ends = boundary_loads(model, s)
     attempts, relaxations = [], []

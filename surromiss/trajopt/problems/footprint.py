@@ -53,13 +53,13 @@ class OptimalFootprint:
         return lat, lon
 
 
-def footprint_by_optimisation(vehicle, atmosphere, planet, longitudes, settings: CrossrangeSettings | None = None,
+def footprint_by_optimisation(vehicle, atmosphere, planet, longitudes, settings: CrossrangeSettings,
                               sides=("right", "left"), options=None) -> OptimalFootprint:
     """Maximum crossrange at every final longitude of ``longitudes`` [rad], on each side."""
     from surromiss.trajopt.solve import SolverOptions, solve
 
-    s0 = settings or CrossrangeSettings()
-    options = options or SolverOptions(relaxed_start=True)
+    s0 = settings
+    options = options or SolverOptions()
     model = EntryModel(vehicle, atmosphere, planet)
     lons = np.asarray(longitudes, dtype=float)
     lat = np.full((2, lons.size), np.nan)
