@@ -10,8 +10,8 @@ from scipy.integrate import solve_ivp
 from threadpoolctl import threadpool_limits
 
 from _common import best_time, write_results
-from surromiss.disciplines.footprint import build_reference, drag_profiles, natural_descent
-from surromiss.flight.tracking import DragReference, DragTracker, TrackingGains
+from surromiss.disciplines.footprint import FootprintSettings, build_reference, drag_profiles, natural_descent
+from surromiss.flight.tracking import DragReference, DragTracker
 from surromiss.verification.footprint import horus_footprint
 
 
@@ -36,7 +36,7 @@ def peer_endpoints(corr, fp):
     for sign in (1.0, -1.0):
         for j in range(a.size):
             r1 = DragReference(ref.energy, ref.drag[:, j:j + 1], ref.d1[:, j:j + 1], ref.d2[:, j:j + 1])
-            tr = DragTracker(26029.0, 110.0, aero, atm, planet, r1, np.array([sign]), TrackingGains(),
+            tr = DragTracker(26029.0, 110.0, aero, atm, planet, r1, np.array([sign]), FootprintSettings().gains(),
                              np.radians(1.0), np.radians(90.0))
             sol = solve_ivp(lambda e, y: tr.rates(e, y[None, :])[0], (nat.energy[-1], e1), yc, rtol=1e-8,
                             atol=1e-9)

@@ -24,7 +24,8 @@ def main(argv=None):
     ap.add_argument("--nv", type=int, default=8)
     ap.add_argument("--ng", type=int, default=24)
     args = ap.parse_args(argv)
-    from surromiss.disciplines.corridor import Limits, Vehicle
+    from surromiss.disciplines.base import schema_default
+    from surromiss.disciplines.corridor import CorridorSettings, Limits, Vehicle
     from surromiss.environment import US76, Planet
     from surromiss.flight.entry import entry_envelope, initial_fpa_range
     from surromiss.flight.tables import AtmosphereTable, FixedAlphaAero, TrimmedAero
@@ -32,16 +33,17 @@ def main(argv=None):
     veh, lim = Vehicle(26029.0, 110.0, 0.8), Limits(10e3, 530e3, 2.5)
     aero = TrimmedAero.from_trim_line(FixedAlphaAero.from_table(40.0))
     atm, planet = AtmosphereTable(US76()), Planet()
+    entry = {k: schema_default(f"mission.entry.{k}") for k in ("latitude", "heading")}  # the mission file's defaults
     v = np.linspace(6.5e3, 7.9e3, args.nv)
     g = np.radians(np.linspace(-4.0, -0.1, args.ng))
     out_v, _ = entry_envelope(planet, atm, g, velocities=v, altitude=100e3, aero=aero, vehicle=veh, limits=lim,
-                              max_time=2000.0)
+                              max_time=2000.0, **entry)
     beta = np.geomspace(50.0, 2000.0, args.nv)
     # ballistic entries (no lift) peak near 7-8 g from 7.5 km/s: capsule-like limits for this panel
     capsule, cap_lim = Vehicle(5000.0, 10.0, 1.0), Limits(60e3, 2.0e6, 8.0)
     out_b, _ = entry_envelope(planet, atm, g, ballistic_coefficients=beta, altitude=100e3, velocity=7500.0,
-                              vehicle=capsule, limits=cap_lim, max_time=2000.0)
-    rng = initial_fpa_range(veh, lim, aero, atm, planet, 100e3, 7500.0)
+                              vehicle=capsule, limits=cap_lim, max_time=2000.0, **entry)
+    rng = initial_fpa_range(veh, lim, aero, atm, planet, 100e3, 7500.0, n_fpa=CorridorSettings.default("n_fpa"), **entry)
     cmap = ListedColormap(["gold", "0.6", "indianred"])
     fig, (ax, bx) = plt.subplots(1, 2, figsize=(12, 4.5))
     ax.pcolormesh(v / 1e3, np.degrees(g), out_v.T, cmap=cmap, vmin=0, vmax=2, shading="nearest")

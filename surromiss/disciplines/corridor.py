@@ -286,7 +286,7 @@ def _residuals(h, level, independent, vehicle, limits, atm, aero, planet, termin
 
 
 def constraint_points(levels, independent, vehicle: Vehicle, limits: Limits, atmosphere, aero, planet: Planet,
-                      terminal_velocity=False, h_top=200e3, xtol=0.5):
+                      terminal_velocity=_EC.terminal_velocity, h_top=200e3, xtol=0.5):
     """Altitude, speed and status of the four constraint systems at each level.
 
     Returns ``(h, V, status)`` each of shape ``(4, n)``; ``h``/``V`` are NaN where unsolved.
@@ -526,7 +526,7 @@ class EntryCorridorDiscipline(Discipline):
             from surromiss.flight.entry import initial_fpa_range
 
             rng = initial_fpa_range(vehicle, limits, tab, atm, planet, h0, v0, final_altitude=h1,
-                                    final_velocity=v1, n=cfg.n_fpa,
+                                    final_velocity=v1, n_fpa=cfg.n_fpa,
                                     latitude=par("mission.entry.latitude"),
                                     heading=par("mission.entry.heading"))
             fpa_range = np.array([rng.load_limit, rng.skip_limit])

@@ -62,6 +62,10 @@ class FootprintSettings(Settings):
                                doc="width (fraction of the levels) of the smoothing where the active constraint "
                                    "changes")
 
+    def gains(self) -> TrackingGains:
+        """The drag-tracking loop's gains: frequency ``tracking_frequency * drag_gain``, ``damping``."""
+        return TrackingGains(self.tracking_frequency * self.drag_gain, self.damping)
+
 
 
 
@@ -360,7 +364,7 @@ def ellipse_distance(poly_lat, poly_lon, target_lat, target_lon, semi_major, sem
 
 def evaluate_footprint(corridor, aero, mass, reference_area, atmosphere, planet, *, entry_altitude, entry_velocity,
                        entry_fpa, latitude, longitude, heading, final_altitude, final_velocity, min_bank, max_bank,
-                       n_profiles=_FP.n_profiles, gains=TrackingGains(), n_steps=_FP.n_steps,
+                       n_profiles=_FP.n_profiles, gains=_FP.gains(), n_steps=_FP.n_steps,
                        capture_fraction=_FP.capture_fraction, blend_fraction=_FP.blend_fraction,
                        final_fraction=_FP.final_fraction, smoothing=_FP.smoothing, store_every=2) -> Footprint:
     """Fly 2 x ``n_profiles`` drag profiles in one batch and build the footprint.
@@ -461,7 +465,7 @@ class FootprintDiscipline(Discipline):
                                                           else "no entry flight-path angle")
             return self._fail(why)
         atmosphere, planet = environment_from_inputs(inputs)
-        gains = TrackingGains(cfg.tracking_frequency * cfg.drag_gain, cfg.damping)
+        gains = cfg.gains()
         lat0, lon0 = par("mission.entry.latitude"), par("mission.entry.longitude")
         try:
             fp = evaluate_footprint(corridor, inputs["trim_line"], float(inputs["mass"]), float(inputs["reference_area"]),

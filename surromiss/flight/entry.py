@@ -54,8 +54,8 @@ class EntryOutcome:
 
 
 def propagate_entries(altitude, velocity, fpa, planet, atmosphere, *, aero=None, mass=None, reference_area=None,
-                      ballistic_coefficient=None, nose_radius=1.0, limits=None, bank=0.0, latitude=0.0,
-                      heading=np.pi / 4, final_energy=None, final_altitude=0.0, dt=2.0, max_time=3000.0):
+                      ballistic_coefficient=None, nose_radius=1.0, limits=None, bank=0.0, latitude, heading,
+                      final_energy=None, final_altitude=0.0, dt=2.0, max_time=3000.0):
     """Integrate constant-bank entries in one batch and measure their loads.
 
     Parameters
@@ -155,12 +155,14 @@ class FPARange:
 
 
 def initial_fpa_range(vehicle, limits, aero, atmosphere, planet, altitude, velocity, *, final_altitude=30e3,
-                      final_velocity=600.0, n=24, fpa_min=np.radians(-8.0), fpa_max=np.radians(-0.05),
-                      latitude=0.0, heading=np.pi / 4, bank=0.0, dt=2.0, max_time=2500.0) -> FPARange:
+                      final_velocity=600.0, n_fpa, fpa_min=np.radians(-8.0), fpa_max=np.radians(-0.05),
+                      latitude, heading, bank=0.0, dt=2.0, max_time=2500.0) -> FPARange:
     """Minimum (no skip) and maximum (within the limits) entry FPA, by propagating entries.
 
-    A first batch sweeps ``n`` angles in ``[fpa_min, fpa_max]``; a second batch refines both
+    A first batch sweeps ``n_fpa`` angles in ``[fpa_min, fpa_max]``; a second batch refines both
     boundaries between their neighbouring samples. Entries fly at constant ``bank`` (lift up).
+    ``n_fpa``, ``latitude`` and ``heading`` have no default here: EC passes its
+    ``configuration.corridor.n_fpa`` and the mission's entry point.
     """
     e_final = float(planet.specific_energy(final_altitude, final_velocity))
 
@@ -171,6 +173,7 @@ def initial_fpa_range(vehicle, limits, aero, atmosphere, planet, altitude, veloc
                                 final_energy=e_final, final_altitude=0.0, dt=dt, max_time=max_time)
         return out.skipped, out.violated
 
+    n = n_fpa
     grid = np.linspace(fpa_min, fpa_max, n)  # steep first
     skip, viol = classify(grid)
     ok = ~skip & ~viol
@@ -212,11 +215,12 @@ def _longest_run(mask):
 
 def entry_envelope(planet, atmosphere, fpas, *, velocities=None, ballistic_coefficients=None, altitude=100e3,
                    velocity=7500.0, aero=None, vehicle=None, limits=None, final_altitude=30e3,
-                   final_velocity=600.0, dt=2.0, max_time=2500.0):
+                   final_velocity=600.0, latitude, heading, dt=2.0, max_time=2500.0):
     """Outcome map over (velocity or ballistic coefficient) x entry FPA, one batch.
 
     Give ``velocities`` (lifting vehicle: ``aero`` and ``vehicle``) or
-    ``ballistic_coefficients`` [kg/m^2] (ballistic entries at ``velocity``).
+    ``ballistic_coefficients`` [kg/m^2] (ballistic entries at ``velocity``), and the entry
+    point's ``latitude`` and ``heading`` [rad].
 
     Returns ``(outcome (n_first, n_fpa), EntryOutcome)``.
     """
@@ -227,11 +231,12 @@ def entry_envelope(planet, atmosphere, fpas, *, velocities=None, ballistic_coeff
         b = np.asarray(ballistic_coefficients, dtype=float)
         B, G = np.meshgrid(b, fpas, indexing="ij")
         out = propagate_entries(altitude, velocity, G.ravel(), planet, atmosphere, ballistic_coefficient=B.ravel(),
-                                nose_radius=nose, limits=limits, final_energy=e_final, dt=dt, max_time=max_time)
+                                nose_radius=nose, limits=limits, latitude=latitude, heading=heading,
+                                final_energy=e_final, dt=dt, max_time=max_time)
         return out.outcome.reshape(B.shape), out
     v = np.asarray(velocities, dtype=float)
     V, G = np.meshgrid(v, fpas, indexing="ij")
     out = propagate_entries(altitude, V.ravel(), G.ravel(), planet, atmosphere, aero=aero, mass=vehicle.mass,
                             reference_area=vehicle.reference_area, nose_radius=nose, limits=limits,
-                            final_energy=e_final, dt=dt, max_time=max_time)
+                            latitude=latitude, heading=heading, final_energy=e_final, dt=dt, max_time=max_time)
     return out.outcome.reshape(V.shape), out

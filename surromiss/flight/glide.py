@@ -36,7 +36,7 @@ class GlideResult:
     bank: np.ndarray
     reached: bool
 
-    def on_levels(self, levels, independent="energy"):
+    def on_levels(self, levels, independent):
         """``(drag, altitude, velocity)`` interpolated on corridor levels (NaN outside the flight)."""
         x = self.energy if independent == "energy" else self.velocity
         order = np.argsort(x)
@@ -51,12 +51,14 @@ class GlideResult:
 
 
 def fpa_tracking_glide(*, vehicle, aero, atmosphere, planet, final_energy, entry_altitude, entry_velocity, entry_fpa,
-                       latitude=0.0, longitude=0.0, heading=np.pi / 4, gain=1e-6, reference_fpa=0.0, dt=2.0,
-                       max_time=5000.0) -> GlideResult:
+                       latitude, longitude, heading, gain, reference_fpa, dt=2.0, max_time=5000.0) -> GlideResult:
     """Fly the FPA-tracking glide (bank >= 0, lift up to full) from the entry to ``final_energy``.
 
     ``aero`` is a :class:`~surromiss.flight.tables.TrimmedAero`, ``atmosphere`` an
-    :class:`~surromiss.flight.tables.AtmosphereTable`; ``gain`` is K_gamma [1/(J/kg)].
+    :class:`~surromiss.flight.tables.AtmosphereTable`; ``gain`` is K_gamma [1/(J/kg)]. The entry
+    point and the gains have no default here: they are the mission's and EC's settings
+    (``mission.entry.*``, ``configuration.corridor.fpa_gain`` / ``fpa_reference``).
+    ``max_time`` [s] only caps the integration (the glide ends at ``final_energy``).
     """
     if not gain > 0:
         raise ValueError(f"The 'gain' parameter of fpa_tracking_glide must be > 0, got {gain!r}.")

@@ -100,10 +100,10 @@ class TrackingResult:
 
 @dataclass(frozen=True)
 class TrackingGains:
-    """Drag-tracking loop: natural frequency [rad/s] and damping ratio."""
+    """Drag-tracking loop: natural frequency [rad/s] and damping ratio (FE's settings give them)."""
 
-    frequency: float = 0.05
-    damping: float = 0.7
+    frequency: float
+    damping: float
 
 
 class DragTracker:
@@ -128,8 +128,8 @@ class DragTracker:
         descent, where the drag is too small for the law to have authority).
     """
 
-    def __init__(self, mass, reference_area, aero, atmosphere, planet, reference, bank_sign, gains=TrackingGains(),
-                 min_bank=0.0, max_bank=np.pi / 2, fixed_bank=None, open_loop_until=None):
+    def __init__(self, mass, reference_area, aero, atmosphere, planet, reference, bank_sign, gains, min_bank, max_bank,
+                 fixed_bank=None, open_loop_until=None):
         self.ks = reference_area / mass
         self.aero = aero
         self.atm = atmosphere

@@ -15,6 +15,7 @@ import math
 
 import numpy as np
 
+from surromiss.disciplines.trajectory import TrajectorySettings
 from surromiss.verification import Row
 
 CASE = "crossrange"
@@ -23,17 +24,19 @@ DESCRIPTION = "HORUS-2B maximum crossrange (Table 11) by trajectory optimisation
 PAPER_LATITUDE_DEG = 8.79
 PAPER_CROSSRANGE_KM = 977.46
 PAPER_HEAT_FLUX = 530.0  # kW/m^2, active
+_PROFILE = TrajectorySettings.default("alpha_profile")
 
 
-def horus_trim_line(alpha_profile: str = "trim_line", alpha_constant_deg: float = 40.0):
-    """FQA's trim line for HORUS-2B (Table 8 grid), or a constant-alpha profile from the tables."""
+def horus_trim_line(alpha_profile: str = _PROFILE,
+                    alpha_constant: float = TrajectorySettings.default("alpha_constant")):
+    """FQA's trim line for HORUS-2B (Table 8 grid), or a constant-alpha profile [rad] from the tables."""
     from surromiss.disciplines.aero.database import AeroDatabase
     from surromiss.disciplines.fqa import FQA
 
     if alpha_profile == "constant":
         from surromiss.flight.tables import FixedAlphaAero
 
-        return FixedAlphaAero.from_table(alpha_constant_deg)
+        return FixedAlphaAero.from_table(math.degrees(alpha_constant))
     db = AeroDatabase.from_csv("builtin:horus2b", reference_area=110.0, reference_length=23.0, moment_reference_x=13.0)
     c = "configuration.fqa."
     inputs = {"aero_database": db, "system.aerodynamics.deflection_min": math.radians(-20.0),
@@ -43,13 +46,13 @@ def horus_trim_line(alpha_profile: str = "trim_line", alpha_constant_deg: float 
     return FQA()(inputs)["trim_line"]
 
 
-def horus_vehicle(alpha_profile: str = "trim_line"):
+def horus_vehicle(alpha_profile: str = _PROFILE):
     from surromiss.trajopt.problems.entry import EntryVehicle
 
     return EntryVehicle(26029.0, 110.0, 0.8, horus_trim_line(alpha_profile), "HORUS-2B")
 
 
-def solve_case(alpha_profile: str = "trim_line", **settings):
+def solve_case(alpha_profile: str = _PROFILE, **settings):
     """The Table 11 solve (``settings`` override :func:`~surromiss.trajopt.problems.crossrange.table11`)."""
     from surromiss.environment import US76, Planet
     from surromiss.trajopt.problems.crossrange import solve_max_crossrange, table11

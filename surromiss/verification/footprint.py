@@ -2,6 +2,8 @@
 
 import numpy as np
 
+from surromiss.disciplines.corridor import CorridorSettings
+from surromiss.disciplines.footprint import FootprintSettings
 from surromiss.verification import Row
 
 CASE = "footprint"
@@ -11,8 +13,13 @@ NOTE = ("no published value (the paper gives Fig. 10a only); ours: alpha 40 deg 
         "US76, rotating Earth, 11 profiles x 2 edges, bank 1-90 deg")
 
 
-def horus_footprint(rotating=True, n_profiles=11, n_steps=250):
-    """The Fig. 10 footprint (shared by the example and the benchmark)."""
+def horus_footprint(rotating=True, n_profiles=FootprintSettings.default("n_profiles"),
+                    n_steps=FootprintSettings.default("n_steps")):
+    """The Fig. 10 footprint (shared by the example and the benchmark).
+
+    The conditions are the figure's; the numerical settings (levels, profiles, steps) are EC's
+    and FE's declared defaults.
+    """
     from surromiss.disciplines.corridor import Limits, Vehicle, entry_corridor
     from surromiss.disciplines.footprint import evaluate_footprint
     from surromiss.environment import US76, Planet
@@ -22,7 +29,7 @@ def horus_footprint(rotating=True, n_profiles=11, n_steps=250):
     aero = TrimmedAero.from_trim_line(FixedAlphaAero.from_table(40.0))
     atm = AtmosphereTable(US76())
     planet = Planet() if rotating else Planet().non_rotating()
-    corr = entry_corridor(veh, Limits(10e3, 530e3, 2.5), aero, atm, planet, 100e3, 7500.0, 30e3, 600.0, n_levels=200)
+    corr = entry_corridor(veh, Limits(10e3, 530e3, 2.5), aero, atm, planet, 100e3, 7500.0, 30e3, 600.0, n_levels=CorridorSettings.default("n_energy"))
     fp = evaluate_footprint(corr, aero, veh.mass, veh.reference_area, atm, planet, entry_altitude=100e3,
                             entry_velocity=7500.0, entry_fpa=np.radians(-1.2), latitude=0.0, longitude=0.0,
                             heading=np.radians(45.0), final_altitude=30e3, final_velocity=600.0,

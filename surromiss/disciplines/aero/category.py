@@ -26,7 +26,7 @@ from pathlib import Path
 
 import numpy as np
 
-from surromiss.disciplines.aero.database import AeroDatabase
+from surromiss.disciplines.aero.database import INTERPOLATION, AeroDatabase
 from surromiss.disciplines.aero.geometry import CATEGORY_SHAPES, build_mesh, shape_for
 from surromiss.disciplines.aero.interp import GridInterpolator
 from surromiss.disciplines.aero.panel import PanelMethod
@@ -110,7 +110,7 @@ class CategoryTable:
         _, flag = self._geom.clamp([np.asarray(fineness, float), np.asarray(aspect, float)])
         return not bool(np.any(flag))
 
-    def database(self, fineness, aspect, *, length, reference_area=None, interpolation="linear",
+    def database(self, fineness, aspect, *, length, reference_area=None, interpolation=INTERPOLATION,
                  surface="bodyflap") -> AeroDatabase:
         """The :class:`AeroDatabase` of one geometry, on the table's flight grid.
 

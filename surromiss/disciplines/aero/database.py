@@ -35,6 +35,10 @@ import numpy as np
 
 from surromiss.disciplines.aero.interp import GridInterpolator
 from surromiss.errors import ConfigError
+from surromiss.mission.schema import SYSTEM
+
+INTERPOLATION = SYSTEM["aerodynamics"]["interpolation"].default
+"""The table interpolation when none is given: the default of ``system.aerodynamics.interpolation``."""
 
 log = logging.getLogger(__name__)
 
@@ -83,7 +87,8 @@ class AeroDatabase:
     """
 
     def __init__(self, mach, alpha, deflection, CL, CD, Cm, *, reference_area=None, reference_length=None,
-                 moment_reference_x=None, moment_reference_z=0.0, interpolation="linear", surface="", source=""):
+                 moment_reference_x=None, moment_reference_z=0.0, interpolation=INTERPOLATION, surface="",
+                 source=""):
         self.mach = np.asarray(mach, dtype=float).ravel()
         self.alpha = np.asarray(alpha, dtype=float).ravel()
         self.deflection = np.asarray(deflection, dtype=float).ravel()
@@ -183,7 +188,7 @@ class AeroDatabase:
         """The same tables with another interpolation (``"linear"`` or ``"smooth"``)."""
         return self._copy(interpolation=method)
 
-    def with_moment_reference(self, dx: float = 0.0, dz: float = 0.0) -> "AeroDatabase":
+    def with_moment_reference(self, dx: float, dz: float) -> "AeroDatabase":
         """The database with Cm about a point moved by ``(dx, dz)`` [m] from the reference.
 
         ``dx`` positive aft, ``dz`` positive up. ``Cm_new = Cm + (CN dx - CA dz) / L_ref``
@@ -214,7 +219,7 @@ class AeroDatabase:
     # --------------------------------------------------------------------- I/O
     @classmethod
     def from_csv(cls, folder, surface: str = "bodyflap", *, reference_area=None, reference_length=None,
-                 moment_reference_x=None, interpolation="linear", increment_scale: float = 1.0) -> "AeroDatabase":
+                 moment_reference_x=None, interpolation=INTERPOLATION, increment_scale: float = 1.0) -> "AeroDatabase":
         """Read ``clean.csv`` and ``<surface>_increments.csv`` (the HORUS-2B table layout).
 
         Parameters

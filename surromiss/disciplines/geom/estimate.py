@@ -24,6 +24,7 @@ from surromiss.disciplines.geom import hasa
 from surromiss.disciplines.geom.settings import GeomSettings
 from surromiss.disciplines.geom.shapes import CATEGORIES, VehicleGeometry, vehicle_geometry
 from surromiss.errors import ConfigError
+from surromiss.mission.schema import SYSTEM
 
 #: the defaults of :func:`estimate_mass`'s settings (declared once, in :class:`GeomSettings`)
 _G = GeomSettings()
@@ -136,7 +137,8 @@ def _components(w_lb, g, *, payload_lb, ult, q_psf, w_ins, thrust_lbf, expansion
 
 
 def estimate_mass(category, length, diameter, span=None, chord=None, *, nose_radius=None, reference_area=None,
-                  payload=0.0, tps_unit_mass=14.6, max_load_factor=2.5, max_dynamic_pressure=1.0e4,
+                  payload=SYSTEM["mass"]["payload"].default, tps_unit_mass=SYSTEM["mass"]["tps_unit_mass"].default,
+                  max_load_factor=2.5, max_dynamic_pressure=1.0e4,
                   thrust=_G.engine_thrust, expansion_ratio=_G.expansion_ratio, n_engines=_G.n_engines,
                   calibration=None, ultimate_factor=_G.ultimate_factor, equipment_fraction=_G.equipment_fraction,
                   taper_ratio=_G.taper_ratio, thickness_ratio=_G.thickness_ratio,

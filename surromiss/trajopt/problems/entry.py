@@ -21,6 +21,7 @@ import numpy as np
 
 from surromiss.errors import ConfigError
 from surromiss.flight import loads
+from surromiss.mission.schema import SYSTEM
 
 
 def atmosphere_interpolants(atmosphere, h_max: float = 200e3, spacing: float = 1000.0):
@@ -70,7 +71,7 @@ class EntryVehicle:
     reference_area: float
     nose_radius: float
     aero: object
-    name: str = "vehicle"
+    name: str = SYSTEM["vehicle"]["name"].default
 
     def __post_init__(self):
         for k in ("mass", "reference_area", "nose_radius"):
