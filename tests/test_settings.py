@@ -319,3 +319,175 @@ def test_one_edit_of_a_declaration_reaches_show_the_discipline_and_the_docs(tmp_
     shown = subprocess.run([sys.executable, "-m", "surromiss", "show", "--all", str(mission)], env=env,
                            cwd=tmp_path, capture_output=True, text=True, check=True).stdout
     assert any(line.split()[:3] == ["configuration.fqa.n_alpha", "invariant", "37"] for line in shown.splitlines())
+
+
+# ------------------------------------------------------------------ one copy of each default in the library
+LIBRARY = ("environment", "flight", "disciplines", "trajopt", "verification")
+"""The packages scanned: the physics layer and the verification cases. The generic layer
+(sampling, evaluate, surrogates, optimize) takes the CLI's defaults, which are resolved there."""
+
+ALIASES = {"surface": "control_surface", "degree": "profile_degree", "n_levels": "n_energy",
+           "gain": "fpa_gain", "reference_fpa": "fpa_reference"}
+"""Parameter names the library uses for a declared setting (parameter -> setting name)."""
+
+SAME_NAME_OTHER_QUANTITY = {
+    ("surromiss/flight/glide.py", "fpa_tracking_glide", "max_time"):
+        "the glide's integration cap (it ends at the TAEM energy), not TO's bound on the flight time",
+}
+"""Defaults that have a setting's name and value but are another quantity (with the reason)."""
+
+_EVAL_NAMES = {"np": np, "numpy": np, "math": math, "DEG": math.pi / 180.0}
+
+
+def declared_defaults() -> dict:
+    """``{name: [(key path, default), ...]}`` of every declared default (settings classes and mission schema)."""
+    out: dict = {}
+    for path, fld in _leaves(schema()):
+        if fld.default is not None and path != "configuration.case":
+            out.setdefault(path.rsplit(".", 1)[1], []).append((path, fld.default))
+    return out
+
+
+def _literal(node):
+    """``(value, True)`` when ``node`` is a constant or an expression of constants (np, math, DEG)."""
+    names = {n.id for n in ast.walk(node) if isinstance(n, ast.Name)}
+    if not names <= set(_EVAL_NAMES) or any(isinstance(n, (ast.Lambda, ast.Subscript)) for n in ast.walk(node)):
+        return None, False
+    try:
+        return eval(compile(ast.Expression(node), "<default>", "eval"), dict(_EVAL_NAMES)), True  # noqa: S307
+    except Exception:
+        return None, False
+
+
+def _same(a, b) -> bool:
+    if isinstance(a, (bool, np.bool_)) or isinstance(b, (bool, np.bool_)):
+        return isinstance(a, (bool, np.bool_)) and isinstance(b, (bool, np.bool_)) and bool(a) == bool(b)
+    if isinstance(a, str) or isinstance(b, str):
+        return a == b
+    if isinstance(a, (tuple, list)) or isinstance(b, (tuple, list)):
+        return (isinstance(a, (tuple, list)) and isinstance(b, (tuple, list)) and len(a) == len(b)
+                and all(_same(x, y) for x, y in zip(a, b)))
+    try:
+        return math.isclose(float(a), float(b), rel_tol=1e-12, abs_tol=0.0)
+    except (TypeError, ValueError):
+        return False
+
+
+def _defaults_in(tree):
+    """``(owner, name, default node)`` of every function keyword default and class-level field default."""
+    for node in ast.walk(tree):
+        if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)):
+            a = node.args
+            positional = a.posonlyargs + a.args
+            pairs = list(zip(positional[len(positional) - len(a.defaults):], a.defaults))
+            pairs += [(arg, d) for arg, d in zip(a.kwonlyargs, a.kw_defaults) if d is not None]
+            for arg, d in pairs:
+                yield node.name, arg.arg, d
+        elif isinstance(node, ast.ClassDef):
+            for st in node.body:
+                if isinstance(st, ast.AnnAssign) and isinstance(st.target, ast.Name) and st.value is not None:
+                    yield node.name, st.target.id, st.value
+
+
+def repeated_defaults(source: str, filename: str, declared: dict) -> list[str]:
+    """The defaults in ``source`` that copy a declared default (see the test below for the rule)."""
+    found = []
+    for owner, name, node in _defaults_in(ast.parse(source)):
+        setting_name = ALIASES.get(name, name)
+        if setting_name not in declared or (filename, owner, name) in SAME_NAME_OTHER_QUANTITY:
+            continue
+        value, is_literal = _literal(node)
+        if not is_literal or value is None or (isinstance(value, (str, tuple)) and not value):
+            continue  # a reference to a declaration, a required value, or no value at all
+        for path, default in declared[setting_name]:
+            if _same(value, default):
+                found.append(f"{filename}:{node.lineno} {owner}({name}={ast.unparse(node)}) repeats {path} = {default!r}")
+    return found
+
+
+def test_the_library_does_not_repeat_a_declared_default():
+    """Each declared default is written once.
+
+    Rule: for every declared default (a field of a settings class, ``configuration.*``, or a
+    mission-schema key with a default, ``system.*`` / ``mission.*``), no function keyword
+    default and no class-level (dataclass) field default in the physics layer or the
+    verification cases whose name is the setting's name (or its alias in ``ALIASES``) is a
+    literal — a constant, or an expression of constants and ``np`` / ``math`` / ``DEG`` — equal
+    to the declared value. Such a default must refer to the declaration (``_TO.max_iterations``,
+    ``MISSION[...]["heading"].default``, ``FootprintSettings.default("n_steps")``) or be required.
+    Empty values (``None``, ``""``, ``()``) carry no value. A literal with the setting's name but
+    another value is another quantity (``propagate_entries(max_time=3000.0)``); one with the same
+    value that is still another quantity is listed in ``SAME_NAME_OTHER_QUANTITY`` with the reason.
+    The declarations themselves (``setting(...)``, the schema's ``Q(..., default=...)``) are calls,
+    not defaults, and are not matched.
+    """
+    declared = declared_defaults()
+    assert {"max_iterations", "heading", "n_fpa", "planet_radius", "profile_degree"} <= set(declared)
+    files = sorted(p for pkg in LIBRARY for p in (ROOT / "surromiss" / pkg).rglob("*.py"))
+    assert len(files) > 40
+    found = []
+    for path in files:
+        found += repeated_defaults(path.read_text(), str(path.relative_to(ROOT)), declared)
+    assert not found, "defaults written twice:\n" + "\n".join(found)
+    for (filename, owner, name) in SAME_NAME_OTHER_QUANTITY:  # the exceptions still exist as described
+        assert f"def {owner}(" in (ROOT / filename).read_text() and f"{name}=" in (ROOT / filename).read_text()
+
+
+def test_the_default_scan_finds_a_copy_and_accepts_a_reference():
+    declared = declared_defaults()
+    copies = textwrap.dedent("""
+        def solve(problem, *, max_iterations=3000, tolerance=1e-6, heading=np.pi / 4, n_fpa=24):
+            pass
+
+        class Options:
+            solver: str = "ipopt"
+            degree: int = 8
+            max_time: float = 4000.0
+    """)
+    found = repeated_defaults(copies, "x.py", declared)
+    assert [f.split(" repeats ")[1].split(" = ")[0] for f in found] == [
+        "configuration.trajectory.max_iterations", "configuration.trajectory.tolerance", "mission.entry.heading",
+        "configuration.corridor.n_fpa", "configuration.trajectory.solver", "configuration.trajectory.profile_degree",
+        "configuration.footprint.max_time"]
+    references = textwrap.dedent("""
+        def solve(problem, *, max_iterations=_TO.max_iterations, heading, n_fpa=None, max_time=3000.0):
+            pass
+    """)
+    assert repeated_defaults(references, "x.py", declared) == []
+
+
+def test_library_defaults_are_the_declared_ones():
+    """The consumers below the disciplines see the declared values (one edit reaches them)."""
+    from surromiss.disciplines.base import schema_default
+    from surromiss.disciplines.footprint import FootprintSettings
+    from surromiss.disciplines.trajectory import TrajectorySettings
+    from surromiss.environment import ExponentialAtmosphere, Planet, environment_from_mission
+    from surromiss.trajopt.gnc import fit_profile
+    from surromiss.trajopt.problems.crossrange import CrossrangeSettings, table11
+    from surromiss.trajopt.solve import SolverOptions
+
+    to, options = TrajectorySettings(), SolverOptions()
+    for name in ("solver", "max_iterations", "tolerance", "relaxed_start", "mesh_refinement", "mesh_tolerance"):
+        assert getattr(options, name) == getattr(to, name), name
+    s = CrossrangeSettings(entry_altitude=1e5, entry_velocity=7e3, entry_flight_path_angle=-0.02, final_altitude=3e4,
+                           final_velocity=600.0, max_heat_flux=5e5, max_dynamic_pressure=1e4, max_load_factor=2.5)
+    for name, key in (("entry_heading", "entry.heading"), ("entry_latitude", "entry.latitude"),
+                      ("min_bank", "constraints.min_bank"), ("max_bank", "constraints.max_bank"),
+                      ("max_bank_rate", "constraints.max_bank_rate")):
+        assert getattr(s, name) == schema_default(f"mission.{key}"), name
+    for name in ("n_intervals", "max_time", "equilibrium_glide_velocity", "side", "final_velocity_mode"):
+        assert getattr(s, name) == getattr(to, name), name
+    assert table11().entry_heading == pytest.approx(math.radians(90.0)) != schema_default("mission.entry.heading")
+    e = np.linspace(-30e6, -60e6, 40)
+    assert fit_profile(e, np.sin(e / 1e7)).degree == to.profile_degree
+    atmosphere, planet = environment_from_mission({"mission.environment.atmosphere": "exponential"})
+    env = "mission.environment."
+    assert planet == Planet() and (planet.radius, planet.mu, planet.rotation_rate) == tuple(
+        schema_default(env + k) for k in ("planet_radius", "mu", "rotation_rate"))
+    assert (atmosphere.surface_density, atmosphere.scale_height) == (
+        schema_default(env + "surface_density"), schema_default(env + "scale_height"))
+    assert isinstance(atmosphere, ExponentialAtmosphere)
+    _, moved = environment_from_mission({env + "planet_radius": 3390e3, env + "rotation_rate": 0.0})
+    assert (moved.radius, moved.rotation_rate, moved.mu) == (3390e3, 0.0, Planet().mu)
+    gains = FootprintSettings(drag_gain=2.0).gains()
+    assert (gains.frequency, gains.damping) == (2.0 * FootprintSettings().tracking_frequency, FootprintSettings().damping)

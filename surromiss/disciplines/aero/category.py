@@ -26,7 +26,7 @@ from pathlib import Path
 
 import numpy as np
 
-from surromiss.disciplines.aero.database import INTERPOLATION, AeroDatabase
+from surromiss.disciplines.aero.database import INTERPOLATION, SURFACE, AeroDatabase
 from surromiss.disciplines.aero.geometry import CATEGORY_SHAPES, build_mesh, shape_for
 from surromiss.disciplines.aero.interp import GridInterpolator
 from surromiss.disciplines.aero.panel import PanelMethod
@@ -111,7 +111,7 @@ class CategoryTable:
         return not bool(np.any(flag))
 
     def database(self, fineness, aspect, *, length, reference_area=None, interpolation=INTERPOLATION,
-                 surface="bodyflap") -> AeroDatabase:
+                 surface=SURFACE) -> AeroDatabase:
         """The :class:`AeroDatabase` of one geometry, on the table's flight grid.
 
         ``reference_area`` (default: the geometry's planform area ``planform_ratio * L^2``)

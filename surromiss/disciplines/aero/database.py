@@ -39,6 +39,8 @@ from surromiss.mission.schema import SYSTEM
 
 INTERPOLATION = SYSTEM["aerodynamics"]["interpolation"].default
 """The table interpolation when none is given: the default of ``system.aerodynamics.interpolation``."""
+SURFACE = SYSTEM["aerodynamics"]["control_surface"].default
+"""The control surface when none is given: the default of ``system.aerodynamics.control_surface``."""
 
 log = logging.getLogger(__name__)
 
@@ -218,7 +220,7 @@ class AeroDatabase:
 
     # --------------------------------------------------------------------- I/O
     @classmethod
-    def from_csv(cls, folder, surface: str = "bodyflap", *, reference_area=None, reference_length=None,
+    def from_csv(cls, folder, surface: str = SURFACE, *, reference_area=None, reference_length=None,
                  moment_reference_x=None, interpolation=INTERPOLATION, increment_scale: float = 1.0) -> "AeroDatabase":
         """Read ``clean.csv`` and ``<surface>_increments.csv`` (the HORUS-2B table layout).
 

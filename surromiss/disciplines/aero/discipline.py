@@ -21,7 +21,7 @@ from pathlib import Path
 import numpy as np
 
 from surromiss.disciplines.aero.category import MOMENT_REFERENCE_RATIO, load_category
-from surromiss.disciplines.aero.database import INTERPOLATION, AeroDatabase
+from surromiss.disciplines.aero.database import INTERPOLATION, SURFACE, AeroDatabase
 from surromiss.disciplines.aero.geometry import build_mesh, shape_for
 from surromiss.disciplines.aero.panel import PanelMethod
 from surromiss.disciplines.aero.settings import AEDBSettings
@@ -140,7 +140,7 @@ def _read_tables(where, surface, interpolation, increment_scale, reference_lengt
     return AeroDatabase.from_csv(where, surface, interpolation=interpolation, increment_scale=increment_scale, **kw)
 
 
-def tables_database(inputs, base_dir=None, surface="bodyflap", interpolation=INTERPOLATION) -> AeroDatabase:
+def tables_database(inputs, base_dir=None, surface=SURFACE, interpolation=INTERPOLATION) -> AeroDatabase:
     """The database given by ``system.aerodynamics.tables`` (a folder or ``builtin:<name>``).
 
     A relative folder is read from ``base_dir`` (the mission file's folder). Reference

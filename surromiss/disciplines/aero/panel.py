@@ -25,7 +25,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from surromiss.disciplines.aero.database import INTERPOLATION, AeroDatabase
+from surromiss.disciplines.aero.database import INTERPOLATION, SURFACE, AeroDatabase
 from surromiss.disciplines.aero.geometry import KIND, Mesh
 from surromiss.disciplines.aero.settings import AEDBSettings
 from surromiss.errors import ConfigError
@@ -237,7 +237,7 @@ class PanelMethod:
         return out[..., 0], out[..., 1], out[..., 2]
 
     def database(self, mesh: Mesh, mach, alpha, deflection=(0.0,), *, reference_area=None, reference_length=None,
-                 moment_reference=None, interpolation=INTERPOLATION, surface="bodyflap") -> AeroDatabase:
+                 moment_reference=None, interpolation=INTERPOLATION, surface=SURFACE) -> AeroDatabase:
         """An :class:`AeroDatabase` computed on the grid."""
         CL, CD, Cm = self.coefficients(mesh, mach, alpha, deflection, reference_area=reference_area,
                                        reference_length=reference_length, moment_reference=moment_reference)

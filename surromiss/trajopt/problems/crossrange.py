@@ -114,10 +114,11 @@ class CrossrangeSettings:
 TABLE11 = {"entry_altitude": 100e3, "entry_velocity": 7500.0, "entry_flight_path_angle": -1.2 * DEG,
            "entry_heading": 90.0 * DEG, "final_altitude": 30e3, "final_velocity": 600.0,
            "final_longitude": 39.0 * DEG, "max_heat_flux": 530e3, "max_dynamic_pressure": 10e3,
-           "max_load_factor": 2.5}
+           "max_load_factor": 2.5, "min_bank": 1.0 * DEG, "max_bank": 90.0 * DEG, "max_bank_rate": 5.0 * DEG}
 """The paper's Table 11 (HORUS-2B): an eastward entry along the Equator (heading 90 deg, not the
-schema's 45 deg of the corridor and footprint analyses) to a prescribed final longitude. Its
-bank limits (1-90 deg, 5 deg/s) are the mission schema's defaults, so they are not repeated here."""
+schema's 45 deg of the corridor and footprint analyses) to a prescribed final longitude. These are
+the case's data, stated in full (the bank limits happen to equal the schema's defaults today):
+the published case does not move when a default does."""
 
 
 def table11(**changes) -> CrossrangeSettings:
