@@ -107,6 +107,7 @@ def fit_profile(energy, values, *, quantity="drag", unit="m/s^2", degree: int = 
     ----------
     energy, values : array-like (n,)
     degree : int >= 0, < n
+        Default: ``configuration.trajectory.profile_degree`` (:class:`~surromiss.disciplines.trajectory.TrajectorySettings`).
     basis : {"chebyshev", "power"}
     energy_range : (E0, Ef), optional
         Defaults to the first and last energy.

@@ -37,12 +37,10 @@ def horus_trim_line(alpha_profile: str = _PROFILE,
         from surromiss.flight.tables import FixedAlphaAero
 
         return FixedAlphaAero.from_table(math.degrees(alpha_constant))
+    from surromiss.verification.fqa import table8_inputs
+
     db = AeroDatabase.from_csv("builtin:horus2b", reference_area=110.0, reference_length=23.0, moment_reference_x=13.0)
-    c = "configuration.fqa."
-    inputs = {"aero_database": db, "system.aerodynamics.deflection_min": math.radians(-20.0),
-              "system.aerodynamics.deflection_max": math.radians(30.0), "system.cog.x": 13.0, "system.cog.z": 0.0,
-              "system.cog.dx": 0.0, "system.cog.dz": 0.0, c + "alpha_min": 0.0, c + "alpha_max": math.radians(45.0),
-              c + "n_alpha": 51, c + "mach_min": 2.0, c + "mach_max": 25.0, c + "n_mach": 51}
+    inputs = {"aero_database": db, "system.cog.x": 13.0, "system.cog.z": 0.0, **table8_inputs()}
     return FQA()(inputs)["trim_line"]
 
 

@@ -24,18 +24,22 @@ TABLE8 = {"alpha_min": 0.0, "alpha_max": np.radians(45.0), "n_alpha": 51, "mach_
           "n_mach": 51, "deflection_min": np.radians(-20.0), "deflection_max": np.radians(30.0)}
 
 
+def table8_inputs() -> dict:
+    """FQA's inputs for Table 8: the flap range, the grid (``configuration.fqa.*``), no centre-of-gravity shift."""
+    t = TABLE8
+    inputs = {"system.aerodynamics.deflection_min": t["deflection_min"],
+              "system.aerodynamics.deflection_max": t["deflection_max"], "system.cog.dx": 0.0, "system.cog.dz": 0.0}
+    inputs.update({f"configuration.fqa.{k}": t[k] for k in ("alpha_min", "alpha_max", "n_alpha", "mach_min",
+                                                            "mach_max", "n_mach")})
+    return inputs
+
+
 def horus_fqa(**overrides):
     """FQA outputs of HORUS-2B on its tables with Table 8 settings (``overrides`` change inputs)."""
     from surromiss.disciplines.aero import AeroDatabase
     from surromiss.disciplines.fqa import FQA
 
-    t = TABLE8
-    inputs = {"aero_database": AeroDatabase.from_csv("builtin:horus2b"),
-              "system.aerodynamics.deflection_min": t["deflection_min"],
-              "system.aerodynamics.deflection_max": t["deflection_max"],
-              "system.cog.dx": 0.0, "system.cog.dz": 0.0}
-    inputs.update({f"configuration.fqa.{k}": t[k] for k in ("alpha_min", "alpha_max", "n_alpha", "mach_min",
-                                                            "mach_max", "n_mach")})
+    inputs = {"aero_database": AeroDatabase.from_csv("builtin:horus2b"), **table8_inputs()}
     inputs.update(overrides)
     return FQA()(inputs)
 
