@@ -43,7 +43,8 @@ def main(argv=None):
     capsule, cap_lim = Vehicle(5000.0, 10.0, 1.0), Limits(60e3, 2.0e6, 8.0)
     out_b, _ = entry_envelope(planet, atm, g, ballistic_coefficients=beta, altitude=100e3, velocity=7500.0,
                               vehicle=capsule, limits=cap_lim, max_time=2000.0, **entry)
-    rng = initial_fpa_range(veh, lim, aero, atm, planet, 100e3, 7500.0, n_fpa=CorridorSettings.default("n_fpa"), **entry)
+    rng = initial_fpa_range(veh, lim, aero, atm, planet, 100e3, 7500.0, n_fpa=CorridorSettings.default("n_fpa"),
+                            **entry)
     cmap = ListedColormap(["gold", "0.6", "indianred"])
     fig, (ax, bx) = plt.subplots(1, 2, figsize=(12, 4.5))
     ax.pcolormesh(v / 1e3, np.degrees(g), out_v.T, cmap=cmap, vmin=0, vmax=2, shading="nearest")
