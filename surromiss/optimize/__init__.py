@@ -10,7 +10,7 @@ from surromiss.optimize.mapping import (OutputModels, WorstCaseFunction, capabil
 from surromiss.optimize.static import StaticStudy
 from surromiss.optimize.evaluation import Archive, ExpensiveFunction, SerialRunner
 from surromiss.optimize.indicators import hypervolume, nondominated_mask
-from surromiss.optimize.models import FeasibilityModel, GPModel, MultiOutputModel
+from surromiss.optimize.models import FeasibilityModel, study_kriging
 from surromiss.optimize.problems import ExpensiveProblem, SurrogateProblem, SurrogateSet
 from surromiss.optimize.result import StudyResult
 from surromiss.optimize.spec import (Constraint, DesignSpace, Objective, ProblemSpec, make_spec,
@@ -18,7 +18,7 @@ from surromiss.optimize.spec import (Constraint, DesignSpace, Objective, Problem
 
 __all__ = [
     "Archive", "Constraint", "DesignSpace", "DynamicStudy", "ExpensiveFunction", "ExpensiveProblem",
-    "FeasibilityModel", "GPModel", "MultiOutputModel", "Objective", "ProblemSpec", "SerialRunner",
+    "FeasibilityModel", "study_kriging", "Objective", "ProblemSpec", "SerialRunner",
     "StudyResult", "SurrogateProblem", "SurrogateSet", "hypervolume", "make_spec", "nondominated_mask",
     "parse_constraint", "parse_objective", "StaticStudy", "OutputModels", "capability_map",
     "common_feasible_space", "performance_maps", "run_study", "WorstCaseFunction",

@@ -15,7 +15,6 @@ from scipy.stats import qmc
 from surromiss.errors import ConfigError
 from surromiss.optimize.evaluation import Archive, ExpensiveFunction
 from surromiss.optimize.indicators import hypervolume, nondominated_mask, reference_directions
-from surromiss.optimize.models import OBJECTIVE_LENGTH_SCALE_MAX, GPModel, MultiOutputModel
 from surromiss.optimize.prior import prior_evaluations
 from surromiss.optimize.problems import SurrogateProblem, SurrogateSet, archive_arrays
 from surromiss.optimize.spec import DesignSpace, ProblemSpec, make_spec
@@ -84,9 +83,6 @@ class StudyBase:
             self.n_prior_ = len(X0)
         rs = None if self.seed is None else int(self.seed)
         self.surrogates_ = SurrogateSet(self.spec_, self.surrogate, self.classifier, random_state=rs)
-        if self.surrogate is None:  # default: objectives exploited by their means get bounded length scales
-            self.surrogates_.f_model = MultiOutputModel(
-                GPModel(length_scale_max=OBJECTIVE_LENGTH_SCALE_MAX, random_state=rs), rs)
         self.history_ = []
         self.t0_ = time.perf_counter()
 

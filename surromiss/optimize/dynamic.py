@@ -20,12 +20,12 @@ from scipy.stats import norm
 
 from surromiss.errors import ConfigError
 from surromiss.optimize.base import StudyBase, _int
-from surromiss.optimize.models import one_thread
 from surromiss.optimize.indicators import (greedy_hvi, min_distance, nondominated_mask, objective_floors,
                                            reference_directions, spread_pick)
 from surromiss.optimize.polish import polish_candidates
 from surromiss.optimize.problems import archive_arrays
 from surromiss.optimize.result import verified_front
+from surromiss.surrogates._base import limit_threads
 
 log = logging.getLogger(__name__)
 
@@ -145,7 +145,7 @@ class DynamicStudy(StudyBase):
 
     def run(self):
         """Run the study; return a :class:`~surromiss.optimize.StudyResult`."""
-        with one_thread():
+        with limit_threads(1):
             return self._run()
 
     def _run(self):

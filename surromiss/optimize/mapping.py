@@ -23,9 +23,11 @@ from scipy.stats import qmc
 from surromiss.errors import ConfigError
 from surromiss.optimize.evaluation import Archive, ExpensiveFunction
 from surromiss.optimize.indicators import nondominated_mask
-from surromiss.optimize.models import FeasibilityModel, MultiOutputModel, one_thread
+from surromiss.optimize.models import FeasibilityModel, study_kriging
 from surromiss.optimize.problems import archive_arrays
 from surromiss.optimize.spec import make_spec
+from surromiss.surrogates._base import limit_threads
+from surromiss.surrogates.per_output import PerOutputRows
 
 log = logging.getLogger(__name__)
 
@@ -35,7 +37,7 @@ class OutputModels:
 
     def __init__(self, space, names, surrogate=None, classifier=None, random_state=None):
         self.space, self.names = space, tuple(names)
-        self.model = MultiOutputModel(surrogate, random_state)
+        self.model = PerOutputRows(study_kriging(random_state=random_state) if surrogate is None else surrogate)
         self.feasibility = FeasibilityModel(classifier, random_state)
 
     def fit(self, X, values, feasible):
@@ -127,7 +129,7 @@ def capability_map(function, space, objectives, constraints=(), *, budget=150, o
     _, _, valid, _ = archive_arrays(spec, arch)
     names = list(spec.output_names) + [o for o in outputs if o not in spec.output_names]
     nominal = result.X[0] if len(result.X) else study.space_.nominal()
-    with one_thread():
+    with limit_threads(1):
         models = OutputModels(study.space_, names, random_state=seed).fit(arch.X, arch.values, valid)
         maps = performance_maps(models.predict, study.space_, pairs=pairs, n_grid=n_grid, nominal=nominal)
     out = {"result": result, "maps": maps, "feasible_fraction": float(valid.mean()),
@@ -279,7 +281,7 @@ def common_feasible_space(function, space, cases, objectives, constraints=(), *,
         raise ConfigError(f"The 'n_samples' parameter of common_feasible_space must be an int >= 4, got {n_samples!r}.")
     fun = ExpensiveFunction(function, space, vectorized=vectorized, as_dict=as_dict, runner=runner)
     X = space.from_unit(qmc.LatinHypercube(d=space.n_var, seed=seed).random(int(n_samples)))
-    with one_thread():
+    with limit_threads(1):
         archives, models, feas = _evaluate_cases(fun, space, spec, cases, X, surrogate, classifier, seed)
         signs = np.array([o.sign for o in spec.objectives])
         F_cases = np.stack([archive_arrays(spec, a)[0] for a in archives])  # (n_cases, n, n_obj), minimised

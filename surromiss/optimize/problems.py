@@ -14,7 +14,9 @@ import numpy as np
 from pymoo.core.problem import Problem
 
 from surromiss.optimize.evaluation import Archive, ExpensiveFunction
-from surromiss.optimize.models import FeasibilityModel, MultiOutputModel
+from surromiss.optimize.models import (CONSTRAINT_LENGTH_SCALE_MAX, OBJECTIVE_LENGTH_SCALE_MAX, FeasibilityModel,
+                                       study_kriging)
+from surromiss.surrogates.per_output import PerOutputRows
 
 PENALTY = 1e10
 
@@ -42,8 +44,12 @@ class SurrogateSet:
     Parameters
     ----------
     spec : ProblemSpec
-    surrogate : regressor or None
-        Cloned per output (default :class:`~surromiss.optimize.models.GPModel`).
+    surrogate : Surrogate, regressor or None
+        Any :class:`surromiss.surrogates.Surrogate` (or scikit-learn regressor), cloned per group
+        of outputs with the same finite rows (:class:`~surromiss.surrogates.per_output.PerOutputRows`).
+        A family without a predictive standard deviation is used by its means (zero std).
+        None: :func:`~surromiss.optimize.models.study_kriging`, the objectives' length scales
+        capped at ``OBJECTIVE_LENGTH_SCALE_MAX``, the constraints' at ``CONSTRAINT_LENGTH_SCALE_MAX``.
     classifier : classifier or None
         For the feasibility of flags and failed evaluations (default: kriging of the label).
     random_state : int or None
@@ -51,8 +57,13 @@ class SurrogateSet:
 
     def __init__(self, spec, surrogate=None, classifier=None, random_state=None):
         self.spec = spec
-        self.f_model = MultiOutputModel(surrogate, random_state)
-        self.g_model = MultiOutputModel(surrogate, random_state) if spec.numeric_constraints else None
+        if surrogate is None:  # objectives exploited by their means get bounded length scales
+            f_est = study_kriging(OBJECTIVE_LENGTH_SCALE_MAX, random_state=random_state)
+            g_est = study_kriging(CONSTRAINT_LENGTH_SCALE_MAX, random_state=random_state)
+        else:
+            f_est = g_est = surrogate
+        self.f_model = PerOutputRows(f_est)
+        self.g_model = PerOutputRows(g_est) if spec.numeric_constraints else None
         self.p_model = FeasibilityModel(classifier, random_state)
 
     def fit(self, U, archive: Archive):
@@ -73,17 +84,9 @@ class SurrogateSet:
 
         With ``return_std=False`` the standard deviations are zeros (faster).
         """
-        if return_std:
-            F, Fs = self.f_model.predict(U, return_std=True)
-        else:
-            F = self.f_model.predict(U)
-            Fs = np.zeros_like(F)
+        F, Fs = _predict(self.f_model, U, return_std)
         if self.g_model is not None:
-            if return_std:
-                G, Gs = self.g_model.predict(U, return_std=True)
-            else:
-                G = self.g_model.predict(U)
-                Gs = np.zeros_like(G)
+            G, Gs = _predict(self.g_model, U, return_std)
         else:
             G, Gs = np.zeros((len(F), 0)), np.zeros((len(F), 0))
         return {"F": F, "F_std": Fs, "G": G, "G_std": Gs, "p_feasible": self.p_model.predict_proba(U)}
@@ -96,20 +99,23 @@ class SurrogateSet:
         probability of feasibility (None when no classifier is used). A standard deviation is
         computed only where its factor is > 0.
         """
-        if kappa > 0:
-            F, F_sd = self.f_model.predict(U, return_std=True)
-            F = F - kappa * F_sd
-        else:
-            F = self.f_model.predict(U)
+        F, F_sd = _predict(self.f_model, U, kappa > 0)
+        F = F - kappa * F_sd if kappa > 0 else F
         if self.g_model is None:
             G = np.zeros((len(F), 0))
-        elif g_kappa > 0:
-            G_mu, G_sd = self.g_model.predict(U, return_std=True)
-            G = G_mu - g_kappa * G_sd
         else:
-            G = self.g_model.predict(U)
+            G, G_sd = _predict(self.g_model, U, g_kappa > 0)
+            G = G - g_kappa * G_sd if g_kappa > 0 else G
         pof = self.p_model.predict_proba(U) if getattr(self, "uses_classifier_", False) else None
         return F, G, pof
+
+
+def _predict(model, U, return_std):
+    """Means and standard deviations (zeros when not asked or when the family has none)."""
+    if return_std and model.has_std:
+        return model.predict(U, return_std=True)
+    mu = model.predict(U)
+    return mu, np.zeros_like(mu)
 
 
 class SurrogateProblem(Problem):

@@ -13,9 +13,9 @@ import numpy as np
 
 from surromiss.optimize.base import StudyBase, _int
 from surromiss.optimize.indicators import greedy_hvi, nondominated_mask
-from surromiss.optimize.models import one_thread
 from surromiss.optimize.problems import archive_arrays
 from surromiss.optimize.result import verified_front
+from surromiss.surrogates._base import limit_threads
 
 
 class StaticStudy(StudyBase):
@@ -48,7 +48,7 @@ class StaticStudy(StudyBase):
 
     def run(self):
         """Run the study; return a :class:`~surromiss.optimize.StudyResult`."""
-        with one_thread():
+        with limit_threads(1):
             return self._run()
 
     def _run(self):

@@ -16,6 +16,7 @@ space. ``Ys`` holds only the non-constant outputs.
 
 from __future__ import annotations
 
+import contextlib
 import logging
 import numbers
 import warnings
@@ -26,7 +27,34 @@ from sklearn.utils.validation import check_array, check_is_fitted
 
 log = logging.getLogger(__name__)
 
-__all__ = ["Surrogate", "NaNTargetWarning", "check_int", "check_float", "check_choice"]
+__all__ = ["Surrogate", "NaNTargetWarning", "check_int", "check_float", "check_choice", "limit_threads"]
+
+_CONTROLLER = None  # threadpoolctl's controller: building one scans the loaded libraries (~ms)
+_LIMITS = []  # thread limits in force, innermost last
+
+
+@contextlib.contextmanager
+def limit_threads(n):
+    """Limit the BLAS / OpenMP thread pools to ``n`` threads (re-entrant, cheap when nested).
+
+    Small factorisations and products are fastest on one thread. The controller is built once,
+    and inside a block with the same limit nothing is done (the predictions of an optimisation
+    loop enter it thousands of times).
+    """
+    global _CONTROLLER
+    if _LIMITS and _LIMITS[-1] == n:
+        yield
+        return
+    if _CONTROLLER is None:
+        from threadpoolctl import ThreadpoolController
+
+        _CONTROLLER = ThreadpoolController()
+    with _CONTROLLER.limit(limits=n):
+        _LIMITS.append(n)
+        try:
+            yield
+        finally:
+            _LIMITS.pop()
 
 
 class NaNTargetWarning(UserWarning):
@@ -196,27 +224,37 @@ class Surrogate(RegressorMixin, BaseEstimator):
         y_std : ndarray, same shape as ``y_pred``
             Only when ``return_std`` is True.
         """
-        check_is_fitted(self, "x_mean_")
+        if not hasattr(self, "x_mean_"):
+            check_is_fitted(self, "x_mean_")
         if return_std and not self._has_std:
             raise ValueError(f"{type(self).__name__} has no predictive uncertainty"
                              f"{self._std_hint()}; call predict(X) without return_std.")
-        X = check_array(X, dtype=np.float64, ensure_2d=True)
+        # check_array costs more than a small prediction: skip it for clean float arrays
+        fast = isinstance(X, np.ndarray) and X.dtype == np.float64 and X.ndim == 2 and X.shape[0] > 0
+        if not (fast and np.isfinite(X).all()):
+            X = check_array(X, dtype=np.float64, ensure_2d=True)
         if X.shape[1] != self.n_features_in_:
             raise ValueError(f"X has {X.shape[1]} features, but {type(self).__name__} is expecting "
                              f"{self.n_features_in_} features as input.")
         Xs = (X - self.x_mean_) / self.x_scale_
         n = X.shape[0]
-        mean = np.tile(self.y_mean_, (n, 1))
-        std = np.zeros((n, self.n_outputs_))
         act = self.active_outputs_
-        if act.any():
+        if act.all():
             out = self._predict_scaled(Xs, return_std)
             m, s = out if return_std else (out, None)
-            mean[:, act] = m * self.y_scale_[act] + self.y_mean_[act]
-            if return_std:
-                std[:, act] = s * self.y_scale_[act]
+            mean = m * self.y_scale_ + self.y_mean_
+            std = s * self.y_scale_ if return_std else None
+        else:
+            mean = np.tile(self.y_mean_, (n, 1))
+            std = np.zeros((n, self.n_outputs_))
+            if act.any():
+                out = self._predict_scaled(Xs, return_std)
+                m, s = out if return_std else (out, None)
+                mean[:, act] = m * self.y_scale_[act] + self.y_mean_[act]
+                if return_std:
+                    std[:, act] = s * self.y_scale_[act]
         if self._y_1d_:
-            mean, std = mean[:, 0], std[:, 0]
+            mean, std = mean[:, 0], (None if std is None else std[:, 0])
         return (mean, std) if return_std else mean
 
     def _std_hint(self):

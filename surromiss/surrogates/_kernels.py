@@ -46,9 +46,15 @@ def matern32(q, grad=False):
 CORRELATIONS = {"squar_exp": squar_exp, "matern52": matern52, "matern32": matern32}
 
 
-def sq_dist(A, B):
-    """Squared Euclidean distances between the rows of ``A`` and ``B`` (clipped at 0)."""
-    d = (A * A).sum(1)[:, None] + (B * B).sum(1)[None, :] - 2.0 * (A @ B.T)
+def sq_dist(A, B, B_sq=None):
+    """Squared Euclidean distances between the rows of ``A`` and ``B`` (clipped at 0).
+
+    ``B_sq``: the squared norms of the rows of ``B`` if known (predictors cache them).
+    """
+    d = A @ B.T
+    d *= -2.0
+    d += (A * A).sum(1)[:, None]
+    d += ((B * B).sum(1) if B_sq is None else B_sq)[None, :]
     np.maximum(d, 0.0, out=d)
     return d
 

@@ -20,19 +20,20 @@ import numpy as np
 from scipy import linalg
 from scipy.linalg import lapack
 from scipy.optimize import minimize
-from threadpoolctl import threadpool_limits
 
-from surromiss.surrogates._base import Surrogate, check_choice, check_float, check_int, chunks
+from surromiss.surrogates._base import Surrogate, check_choice, check_float, check_int, chunks, limit_threads
 from surromiss.surrogates._kernels import CORRELATIONS, poly_basis, sq_dist
 
 log = logging.getLogger(__name__)
 
 __all__ = ["Kriging"]
 
-# bounds on log theta (scaled inputs). An input without effect drives its theta to the lower
+# Default bounds on theta (scaled inputs). An input without effect drives its theta to the lower
 # bound; 1e-5 stopped Borehole's inactive inputs short of their optimum (ratio 1.06-1.13 to the best
 # peer), 1e-8 does not (scikit-learn's length-scale bound 1e3 is theta 5e-7).
-_P_LOW, _P_HIGH = np.log(1e-8), np.log(1e3)
+_THETA_BOUNDS = (1e-8, 1e3)
+# Iteration cap of a warm-started refit: enough to follow the optimum as a few samples are added.
+_WARM_MAX_ITER = 30
 # The likelihood is often bimodal in the nugget (an optimum that interpolates, another that calls
 # the data noise). The first start has a large nugget: from there L-BFGS-B walks down to the floor
 # on smooth data (Branin, Borehole), whereas started near the floor on noisy data it stalls in an
@@ -71,6 +72,13 @@ class Kriging(Surrogate):
         (a few machine epsilons; scikit-learn's default GP has the same effective floor,
         ``alpha / max(constant_value) = 1e-10 / 1e5``); raising it to SMT's 2.2e-14 costs
         a factor 1.6 in accuracy on Branin.
+    theta_bounds : tuple of two floats, default (1e-8, 1e3)
+        Bounds of the fitted ``theta`` (without PLS, ``theta_j = 1 / l_j**2`` with ``l_j`` the
+        length scale of input ``j`` in units of its standard deviation over the samples). A lower
+        bound > 1e-8 caps the length scales: with few samples the likelihood often sends the length
+        of an input with a modest effect to the bound, which makes the mean flat along it. For
+        inputs spread uniformly over a range ``w`` (standard deviation ``w / sqrt(12)``) a length
+        scale ``L`` in units of ``w`` is ``theta = 1 / (12 L**2)``.
     n_restarts : int, default 1
         Extra random starting points of the likelihood optimisation (the first start is fixed).
     optimizer : {'L-BFGS-B', 'none'}, default 'L-BFGS-B'
@@ -82,6 +90,10 @@ class Kriging(Surrogate):
         that ``sum_j s_j = 1/2``).
     max_iter : int, default 200
         Iteration cap of each L-BFGS-B run.
+    warm_start : bool, default False
+        A refit on data of the same dimensions starts from the previous fitted ``theta``, nugget
+        and kernel, with one L-BFGS-B run capped at 30 iterations and no restart (the refits of
+        an optimisation loop, a few samples added each time).
     n_threads : int, default 1
         BLAS threads during fit and predict (1 is fastest on small shared machines).
     random_state : int or None, default None
@@ -109,18 +121,21 @@ class Kriging(Surrogate):
     _has_std = True
 
     def __init__(self, *, kernel="auto", regr="constant", n_components=None, pls_threshold=8,
-                 nugget="auto", nugget_bounds=(1e-15, 1.0), n_restarts=1, optimizer="L-BFGS-B",
-                 theta0=None, max_iter=200, n_threads=1, random_state=None):
+                 nugget="auto", nugget_bounds=(1e-15, 1.0), theta_bounds=_THETA_BOUNDS, n_restarts=1,
+                 optimizer="L-BFGS-B", theta0=None, max_iter=200, warm_start=False, n_threads=1,
+                 random_state=None):
         self.kernel = kernel
         self.regr = regr
         self.n_components = n_components
         self.pls_threshold = pls_threshold
         self.nugget = nugget
         self.nugget_bounds = nugget_bounds
+        self.theta_bounds = theta_bounds
         self.n_restarts = n_restarts
         self.optimizer = optimizer
         self.theta0 = theta0
         self.max_iter = max_iter
+        self.warm_start = warm_start
         self.n_threads = n_threads
         self.random_state = random_state
 
@@ -135,12 +150,15 @@ class Kriging(Surrogate):
                 raise ValueError(f"The 'nugget' parameter of Kriging must be 'auto' or a float "
                                  f">= 0.0, got {self.nugget!r}.")
             check_float("Kriging", "nugget", self.nugget, low=0.0)
-        b = self.nugget_bounds
-        ok = isinstance(b, (tuple, list)) and len(b) == 2
-        ok = ok and all(isinstance(v, numbers.Real) and not isinstance(v, bool) for v in b)
-        if not (ok and np.all(np.isfinite(b)) and 0.0 < b[0] <= b[1]):
-            raise ValueError("The 'nugget_bounds' parameter of Kriging must be a pair of floats "
-                             f"(low, high) with 0 < low <= high, got {b!r}.")
+        for name in ("nugget_bounds", "theta_bounds"):
+            b = getattr(self, name)
+            ok = isinstance(b, (tuple, list)) and len(b) == 2
+            ok = ok and all(isinstance(v, numbers.Real) and not isinstance(v, bool) for v in b)
+            if not (ok and np.all(np.isfinite(b)) and 0.0 < b[0] <= b[1]):
+                raise ValueError(f"The '{name}' parameter of Kriging must be a pair of floats "
+                                 f"(low, high) with 0 < low <= high, got {b!r}.")
+        if not isinstance(self.warm_start, (bool, np.bool_)):
+            raise ValueError(f"The 'warm_start' parameter of Kriging must be a bool, got {self.warm_start!r}.")
         check_int("Kriging", "n_restarts", self.n_restarts, low=0)
         check_choice("Kriging", "optimizer", self.optimizer, ("L-BFGS-B", "none"))
         check_int("Kriging", "max_iter", self.max_iter, low=1)
@@ -148,7 +166,7 @@ class Kriging(Surrogate):
 
     # -- fit ------------------------------------------------------------------------------------
     def _fit_scaled(self, Xs, Ys):
-        with threadpool_limits(self.n_threads):
+        with limit_threads(self.n_threads):
             self._fit_all(Xs, Ys)
 
     def _fit_all(self, Xs, Ys):
@@ -162,6 +180,11 @@ class Kriging(Surrogate):
         theta0 = None if self.theta0 is None else np.atleast_2d(np.asarray(self.theta0, float))
         if theta0 is not None and theta0.shape[1] != h:
             raise ValueError(f"The 'theta0' parameter of Kriging must have {h} columns, got {theta0.shape}.")
+        warm = self._warm_state(k, h)
+        self._restarts = 0 if warm else self.n_restarts
+        self._max_iter = min(self.max_iter, _WARM_MAX_ITER) if warm else self.max_iter
+        self._p_low, self._p_high = (float(np.log(v)) for v in self.theta_bounds)
+        self._pred_cache = None
         rng = np.random.default_rng(self.random_state)
         self.n_iter_ = 0
         diff2 = (Xs[:, None, :] - Xs[None, :, :]) ** 2  # (n, n, d)
@@ -176,10 +199,14 @@ class Kriging(Surrogate):
             y = Ys[:, o]
             W2 = self._pls_weights(Xs, y, h)
             t0 = None if theta0 is None else theta0[min(o, len(theta0) - 1)]
+            kerns = ("squar_exp", "matern52") if self.kernel == "auto" else (self.kernel,)
+            nug0 = None
+            if warm:
+                t0, nug0, kerns = warm[0][o], warm[1][o], (warm[2][o],)
             best = None
-            for kern in (("squar_exp", "matern52") if self.kernel == "auto" else (self.kernel,)):
+            for kern in kerns:
                 self._kern = kern
-                theta, nug = self._optimise(D2, F, y, W2, t0, rng, n, d)
+                theta, nug = self._optimise(D2, F, y, W2, t0, rng, n, d, nug0)
                 res = self._factor(np.log(theta), D2, F, y, W2, nug, n, full=True)
                 for _ in range(8):  # jitter only if the factorisation fails
                     if res is not None:
@@ -210,6 +237,15 @@ class Kriging(Surrogate):
         self.nugget_ = np.array(store["nugget"])
         self.kernels_ = list(store["kernel"])
 
+    def _warm_state(self, k, h):
+        """``(theta, nugget, kernels)`` of the previous fit to start from, or None."""
+        if not self.warm_start or self.optimizer == "none" or self.theta0 is not None:
+            return None
+        prev = getattr(self, "theta_", None)
+        if prev is None or prev.shape != (k, h) or len(getattr(self, "kernels_", ())) != k:
+            return None
+        return prev.copy(), self.nugget_.copy(), list(self.kernels_)
+
     def _n_comp(self, d):
         if self.n_components is not None:
             return min(int(self.n_components), d)
@@ -225,19 +261,20 @@ class Kriging(Surrogate):
         W = pls.x_rotations_  # (d, h)
         return (W ** 2).T
 
-    def _optimise(self, D2, F, y, W2, t0, rng, n, d):
+    def _optimise(self, D2, F, y, W2, t0, rng, n, d, nug0=None):
         h = W2.shape[0]
+        plo, phi = self._p_low, self._p_high
         if t0 is not None:
-            p0 = np.log(np.clip(t0, np.exp(_P_LOW), np.exp(_P_HIGH)))
+            p0 = np.clip(np.log(np.maximum(t0, 1e-300)), plo, phi)
         else:
             # typical squared scaled distance q ~ 1 between two samples (sum_j s_j = 1/2)
             p0 = np.log(0.5 / (h * np.maximum(W2.sum(axis=1), 1e-12)))
-            p0 = np.clip(p0, _P_LOW, _P_HIGH)
+            p0 = np.clip(p0, plo, phi)
         if self.nugget != "auto":
             nug = float(self.nugget)
             if self.optimizer == "none":
                 return np.exp(p0), self._working_nugget(p0, D2, F, y, W2, nug, n)
-            return self._run_starts(self._theta_starts(p0, rng, h), [(_P_LOW, _P_HIGH)] * h,
+            return self._run_starts(self._theta_starts(p0, rng, h), [(plo, phi)] * h,
                                     D2, F, y, W2, nug, n, p0)
         lo, hi = (float(v) for v in self.nugget_bounds)
         q_bounds = [(np.log(lo), np.log(hi))]
@@ -247,10 +284,11 @@ class Kriging(Surrogate):
             q0 = self._nugget_start(p0, D2, F, y, W2, n, lo, hi)
             _, q = self._minimise(fun, [np.array([q0])], q_bounds)
             return np.exp(p0), float(np.exp(q0 if q is None else q[0]))
-        starts = [np.r_[st, np.log(np.clip(_NUGGET_START, lo, hi)) if i == 0
+        first = _NUGGET_START if nug0 is None else nug0
+        starts = [np.r_[st, np.log(np.clip(first, lo, hi)) if i == 0
                         else self._nugget_start(st, D2, F, y, W2, n, lo, hi)]
                   for i, st in enumerate(self._theta_starts(p0, rng, h))]
-        bounds = [(_P_LOW, _P_HIGH)] * h + q_bounds
+        bounds = [(plo, phi)] * h + q_bounds
         theta, nug = self._run_starts(starts, bounds, D2, F, y, W2, None, n, starts[0])
         return theta[:-1], float(theta[-1])
 
@@ -262,7 +300,9 @@ class Kriging(Surrogate):
         return float(grid[int(np.argmin(vals))])
 
     def _theta_starts(self, p0, rng, h):
-        return [p0] + [rng.uniform(np.log(1e-3), np.log(1e1), size=h) for _ in range(self.n_restarts)]
+        lo, hi = max(np.log(1e-3), self._p_low), min(np.log(1e1), self._p_high)
+        lo, hi = (lo, hi) if lo < hi else (self._p_low, self._p_high)
+        return [p0] + [rng.uniform(lo, hi, size=h) for _ in range(self._restarts)]
 
     def _run_starts(self, starts, bounds, D2, F, y, W2, nug, n, p_fallback):
         """Best L-BFGS-B run over ``starts``; returns ``(exp(p), nugget)``.
@@ -294,7 +334,7 @@ class Kriging(Surrogate):
         for start in starts:
             try:
                 res = minimize(fun, start, jac=True, method="L-BFGS-B", bounds=bounds,
-                               options={"maxiter": self.max_iter})
+                               options={"maxiter": self._max_iter})
             except (linalg.LinAlgError, FloatingPointError):  # pragma: no cover - defensive
                 continue
             self.n_iter_ = max(getattr(self, "n_iter_", 0), int(res.nit))
@@ -381,22 +421,26 @@ class Kriging(Surrogate):
 
     # -- predict --------------------------------------------------------------------------------
     def _predict_scaled(self, Xs, return_std):
-        with threadpool_limits(self.n_threads):
+        with limit_threads(self.n_threads):
             return self._predict_all(Xs, return_std)
 
     def _predict_all(self, Xs, return_std):
         m = Xs.shape[0]
-        k = self.theta_.shape[0]
+        cache = getattr(self, "_pred_cache", None)
+        if cache is None:  # per output: training inputs times sqrt(s) and their squared norms
+            roots = np.sqrt(self.inv_sq_length_)
+            Zts = [self.X_train_ * r for r in roots]
+            cache = self._pred_cache = (roots, Zts, [(Z * Z).sum(1) for Z in Zts])
+        roots, Zts, Zsq = cache
+        k = len(roots)
         mean = np.empty((m, k))
         std = np.empty((m, k)) if return_std else None
         size = max(1, min(m, 2_000_000 // max(1, self.X_train_.shape[0])))
         for o in range(k):
             corr = CORRELATIONS[self.kernels_[o]]
-            root = np.sqrt(self.inv_sq_length_[o])
-            Zt = self.X_train_ * root
             for sl in chunks(m, size):
                 Xc = Xs[sl]
-                Kx = corr(sq_dist(Xc * root, Zt))
+                Kx = corr(sq_dist(Xc * roots[o], Zts[o], Zsq[o]))
                 f = poly_basis(Xc, self.regr)
                 mean[sl, o] = f @ self.beta_[:, o] + Kx @ self.alpha_[:, o]
                 if return_std:

@@ -24,7 +24,8 @@ from surromiss.surrogates._base import NaNTargetWarning, Surrogate, check_choice
 
 log = logging.getLogger(__name__)
 
-__all__ = ["METRICS", "metrics", "cross_validate_models", "CVResult", "WeightedEnsemble"]
+__all__ = ["METRICS", "metrics", "cross_validate_models", "out_of_sample_predictions", "CVResult",
+           "WeightedEnsemble"]
 
 METRICS = ("r2", "rmse", "nrmse", "mae", "max_abs_error")
 _LOWER_IS_BETTER = {"r2": False, "rmse": True, "nrmse": True, "mae": True, "max_abs_error": True}
@@ -226,6 +227,40 @@ def _cv_predict(model, X, Y, splitter, desc, reuse, fitted, name):
         warnings.simplefilter("ignore", NaNTargetWarning)
         pred = cross_val_predict(model, X, Y, cv=splitter)
     return np.asarray(pred, float).reshape(len(Y), -1)
+
+
+def out_of_sample_predictions(model, X, Y, *, cv=5, random_state=0):
+    """Predictions at each sample of ``X`` by a model that did not see it.
+
+    Parameters
+    ----------
+    model : regressor
+        A fitted :class:`~surromiss.surrogates.Kriging` gives its closed-form leave-one-out
+        (its fitted hyper-parameters kept, no refit); any other estimator is cross-validated
+        (``cv`` shuffled folds of clones, at most one sample per fold).
+    X : array-like of shape (n, d)
+    Y : array-like of shape (n,) or (n, k)
+        Finite targets, the data ``model`` was fitted on for the closed form.
+    cv : int, default 5
+    random_state : int, default 0
+        Seed of the fold shuffling.
+
+    Returns
+    -------
+    ndarray of shape (n, k)
+    """
+    from surromiss.surrogates.kriging import Kriging
+
+    X = np.asarray(X, float)
+    Y2 = np.asarray(Y, float).reshape(len(X), -1)
+    if isinstance(model, Kriging) and hasattr(model, "x_mean_") and model.n_samples_fit_ == len(X):
+        Xl, _, yloo = model.loo_predict()
+        order = _match_rows(X, Xl)  # None when duplicate samples were merged
+        if order is not None:
+            return yloo[order]
+    k = check_int("out_of_sample_predictions", "cv", cv, low=2)
+    pred = cross_val_predict(clone(model), X, Y2, cv=KFold(min(k, len(X)), shuffle=True, random_state=random_state))
+    return np.asarray(pred, float).reshape(len(X), -1)
 
 
 def _match_rows(X, Xl):
