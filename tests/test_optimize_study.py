@@ -201,30 +201,24 @@ def test_bad_settings_raise_config_error(kw, match):
 
 
 def test_default_objective_kriging_keeps_every_input_in_the_model():
-    # few samples of a function whose last inputs act through a small quadratic term: unbounded,
-    # the likelihood sends their length scales to the bound (flat mean along them); the studies'
-    # objective kriging stops at OBJECTIVE_LENGTH_SCALE_MAX, the constraint models do not
-    from surromiss.optimize.models import OBJECTIVE_LENGTH_SCALE_MAX, GPModel
+    # the studies' objective kriging caps the length scales at OBJECTIVE_LENGTH_SCALE_MAX ranges
+    # (theta >= 1 / (12 L**2)), the constraint models at 100 ranges (see test_optimize_models)
+    from surromiss.optimize.models import OBJECTIVE_LENGTH_SCALE_MAX
 
     study = DynamicStudy(zdt1, BOX, OBJ, budget=12, batch_size=2, seed=0, vectorized=True, **FAST)
     study.run()
-    for m in study.surrogates_.f_model.models_:
-        assert m.length_scale_max == OBJECTIVE_LENGTH_SCALE_MAX == 2.0
-        assert np.all(m.gp_.kernel_.k1.k2.length_scale <= 2.0 + 1e-9)
-    rng = np.random.default_rng(0)
-    X = rng.random((14, 4))
-    y = np.cos(np.pi * X[:, 0] / 2) * (1 + 0.3 * ((X[:, 2:] - 0.5) ** 2).sum(axis=1))
-    free = GPModel(random_state=0).fit(X, y).gp_.kernel_.k1.k2.length_scale
-    capped = GPModel(length_scale_max=2.0, random_state=0).fit(X, y).gp_.kernel_.k1.k2.length_scale
-    assert free.max() > 10.0
-    assert capped.max() <= 2.0 + 1e-9
+    low = 1.0 / (12.0 * OBJECTIVE_LENGTH_SCALE_MAX ** 2)
+    assert OBJECTIVE_LENGTH_SCALE_MAX == 2.0
+    for m in study.surrogates_.f_model.estimators_:
+        assert m.theta_bounds[0] == pytest.approx(low) and m.warm_start and m.kernel == "matern52"
+        assert np.all(m.theta_ >= low * (1 - 1e-9))
 
 
-def test_gp_length_scale_bound_is_validated():
-    from surromiss.optimize.models import GPModel
+def test_study_kriging_length_scale_bound_is_validated():
+    from surromiss.optimize.models import study_kriging
 
-    with pytest.raises(ConfigError, match="'length_scale_max' parameter of GPModel must be a float > 0.01"):
-        GPModel(length_scale_max=0.0).fit(np.eye(3), np.arange(3.0))
+    with pytest.raises(ConfigError, match="'length_scale_max' parameter of study_kriging must be a float > 0"):
+        study_kriging(length_scale_max=0.0)
 
 
 def test_reference_directions_are_the_finest_das_dennis_lattice_within_the_cap():

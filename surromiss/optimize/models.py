@@ -14,6 +14,7 @@ import numpy as np
 from scipy.stats import norm
 from sklearn.base import clone
 
+from surromiss.errors import ConfigError
 from surromiss.surrogates import Kriging
 
 log = logging.getLogger(__name__)
@@ -36,7 +37,10 @@ def study_kriging(length_scale_max=CONSTRAINT_LENGTH_SCALE_MAX, kernel="matern52
     effect to the bound (a flat mean along it, and an optimiser of the mean wandering to that
     variable's bounds); a Matern-5/2 of length 2 ranges is still nearly linear over the range.
     """
-    return Kriging(kernel=kernel, theta_bounds=(1.0 / (12.0 * float(length_scale_max) ** 2), 1e3),
+    v = length_scale_max
+    if isinstance(v, bool) or not isinstance(v, (int, float, np.floating)) or not np.isfinite(v) or v <= 0:
+        raise ConfigError(f"The 'length_scale_max' parameter of study_kriging must be a float > 0, got {v!r}.")
+    return Kriging(kernel=kernel, theta_bounds=(min(1.0 / (12.0 * float(v) ** 2), 1e3), 1e3),
                    nugget_bounds=(1e-12, 1e-6), n_restarts=2, warm_start=True, random_state=random_state)
 
 

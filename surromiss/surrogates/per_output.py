@@ -37,7 +37,7 @@ class PerOutputRows(RegressorMixin, BaseEstimator):
     ----------
     estimator : regressor
         Any scikit-learn-protocol regressor taking a 2-D ``y`` (a surromiss ``Surrogate``).
-        Cloned per group; a group met again at a refit reuses its fitted clone (so a
+        Cloned per group; the same group of outputs at a refit reuses its fitted clone (so a
         ``warm_start`` estimator starts from its previous hyper-parameters).
     min_samples : int, default 2
         Fewest finite values an output needs.
@@ -74,7 +74,7 @@ class PerOutputRows(RegressorMixin, BaseEstimator):
         self.keys_, self.groups_, self.estimators_ = [], [], []
         for key, cols in keys.items():
             rows = finite[:, cols[0]]
-            gkey = (key, tuple(cols))
+            gkey = tuple(cols)  # a group of the same outputs refits its clone
             est = previous.get(gkey)
             est = clone(self.estimator) if est is None else est
             est.fit(X[rows], Y[rows][:, cols])
