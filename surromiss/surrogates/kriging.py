@@ -236,6 +236,7 @@ class Kriging(Surrogate):
         self.log_likelihood_ = np.array(store["ll"])
         self.nugget_ = np.array(store["nugget"])
         self.kernels_ = list(store["kernel"])
+        self._pred_cache = self._prediction_cache()
 
     def _warm_state(self, k, h):
         """``(theta, nugget, kernels)`` of the previous fit to start from, or None."""
@@ -426,12 +427,8 @@ class Kriging(Surrogate):
 
     def _predict_all(self, Xs, return_std):
         m = Xs.shape[0]
-        cache = getattr(self, "_pred_cache", None)
-        if cache is None:  # per output: training inputs times sqrt(s) and their squared norms
-            roots = np.sqrt(self.inv_sq_length_)
-            Zts = [self.X_train_ * r for r in roots]
-            cache = self._pred_cache = (roots, Zts, [(Z * Z).sum(1) for Z in Zts])
-        roots, Zts, Zsq = cache
+        cache = getattr(self, "_pred_cache", None)  # absent in a loaded model
+        roots, Zts, Zsq = self._prediction_cache() if cache is None else cache
         k = len(roots)
         mean = np.empty((m, k))
         std = np.empty((m, k)) if return_std else None
@@ -450,6 +447,12 @@ class Kriging(Surrogate):
                     var += np.einsum("ij,jk,ik->i", u, self.FtRinvF_inv_[o], u)
                     std[sl, o] = np.sqrt(np.maximum(var, 0.0) * self.sigma2_[o])
         return (mean, std) if return_std else mean
+
+    def _prediction_cache(self):
+        """Per output: ``sqrt(s)``, the training inputs times it and their squared norms."""
+        roots = np.sqrt(self.inv_sq_length_)
+        Zts = [self.X_train_ * r for r in roots]
+        return roots, Zts, [(Z * Z).sum(1) for Z in Zts]
 
     # -- leave-one-out --------------------------------------------------------------------------
     def loo_predict(self):
