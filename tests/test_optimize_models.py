@@ -199,3 +199,15 @@ def test_study_runs_on_any_surrogate_family(surrogate):
     # the ideal front's hypervolume for ref 1.1 is 1.21 - 1/3; a study on any family beats the DOE
     doe = np.column_stack([_zdt1(study.archive_.X[:10])[k] for k in ("f1", "f2")])
     assert hypervolume(res.F, np.full(2, 1.1)) > hypervolume(doe, np.full(2, 1.1))
+
+
+def test_an_objective_without_two_finite_values_is_a_config_error():
+    from surromiss.errors import ConfigError
+
+    def f(X):
+        X = np.atleast_2d(X)
+        return {"f1": X[:, 0], "f2": np.full(len(X), np.nan)}
+
+    with pytest.raises(ConfigError, match="cannot fit a surrogate of 'f2': 0 evaluations gave a finite value"):
+        DynamicStudy(f, (np.zeros(2), np.ones(2)), ["minimize f1", "minimize f2"], budget=12, seed=0,
+                     vectorized=True, pop_size=20, n_gen=5).run()

@@ -27,7 +27,7 @@ from surromiss.optimize.models import FeasibilityModel, study_kriging
 from surromiss.optimize.problems import archive_arrays
 from surromiss.optimize.spec import make_spec
 from surromiss.surrogates._base import limit_threads
-from surromiss.surrogates.per_output import PerOutputRows
+from surromiss.surrogates import PerOutputRows
 
 log = logging.getLogger(__name__)
 

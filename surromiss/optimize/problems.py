@@ -13,10 +13,11 @@ from __future__ import annotations
 import numpy as np
 from pymoo.core.problem import Problem
 
+from surromiss.errors import ConfigError
 from surromiss.optimize.evaluation import Archive, ExpensiveFunction
 from surromiss.optimize.models import (CONSTRAINT_LENGTH_SCALE_MAX, OBJECTIVE_LENGTH_SCALE_MAX, FeasibilityModel,
                                        study_kriging)
-from surromiss.surrogates.per_output import PerOutputRows
+from surromiss.surrogates import PerOutputRows
 
 PENALTY = 1e10
 
@@ -70,6 +71,11 @@ class SurrogateSet:
         """Fit on designs ``U`` (unit cube) and the archive's outputs (same rows)."""
         F, G, _, ok = archive_arrays(self.spec, archive)
         good = ~archive.failed()
+        names = [o.name for o in self.spec.objectives] + [str(c) for c in self.spec.numeric_constraints]
+        for name, n_finite in zip(names, np.isfinite(np.hstack([F[good], G[good]])).sum(axis=0)):
+            if n_finite < 2:
+                raise ConfigError(f"cannot fit a surrogate of {name!r}: {n_finite} evaluations gave a finite "
+                                  "value, at least 2 are needed.")
         self.f_model.fit(U[good], F[good])
         if self.g_model is not None:
             self.g_model.fit(U[good], G[good])

@@ -39,6 +39,7 @@ def make_model(name, **params):
     return cls(**params)
 
 
+from surromiss.surrogates.per_output import PerOutputRows  # noqa: E402
 from surromiss.surrogates.persistence import load_model, save_model  # noqa: E402
 from surromiss.surrogates.report import AccuracyReport  # noqa: E402
 from surromiss.surrogates.validation import (  # noqa: E402
@@ -51,4 +52,4 @@ from surromiss.surrogates.validation import (  # noqa: E402
 
 __all__ = ["Surrogate", "NaNTargetWarning", "Kriging", "RBF", "MARS", "SVR", "FFNN", "RSM",
            "MODELS", "make_model", "cross_validate_models", "CVResult", "metrics", "METRICS",
-           "WeightedEnsemble", "AccuracyReport", "save_model", "load_model"]
+           "WeightedEnsemble", "AccuracyReport", "save_model", "load_model", "PerOutputRows"]
