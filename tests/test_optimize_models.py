@@ -78,8 +78,10 @@ def test_warm_start_refits_from_the_previous_optimum_in_few_iterations():
     Z = rng.random((50, 3))
     truth = np.sin(4 * Z[:, 0]) + Z[:, 1] ** 2 + 0.1 * Z[:, 2]
     assert np.sqrt(np.mean((warm.predict(Z) - truth) ** 2)) < 1.2 * np.sqrt(np.mean((ref.predict(Z) - truth) ** 2))
-    warm.fit(X2, y2)  # same data: stays at its optimum
-    np.testing.assert_allclose(warm.theta_, warm.theta_, rtol=1e-6)
+    before = warm.theta_.copy()
+    warm.fit(X2, y2)  # same data: stays at (or very near) its optimum
+    np.testing.assert_allclose(warm.theta_, before, rtol=1e-2)
+    assert warm.n_iter_ <= 30
 
 
 def test_theta_lower_bound_caps_the_length_scales():
