@@ -213,3 +213,12 @@ def test_an_objective_without_two_finite_values_is_a_config_error():
     with pytest.raises(ConfigError, match="cannot fit a surrogate of 'f2': 0 evaluations gave a finite value"):
         DynamicStudy(f, (np.zeros(2), np.ones(2)), ["minimize f1", "minimize f2"], budget=12, seed=0,
                      vectorized=True, pop_size=20, n_gen=5).run()
+
+
+def test_default_surrogate_set_warm_objectives_cold_constraints():
+    from surromiss.optimize import SurrogateSet, make_spec
+
+    s = SurrogateSet(make_spec(["minimize f1"], ["g1 <= 0"]), random_state=0)
+    f, g = s.f_model.estimator, s.g_model.estimator
+    assert f.warm_start and not g.warm_start
+    assert f.theta_bounds[0] == pytest.approx(1 / 48) and g.theta_bounds[0] == pytest.approx(1 / 120000)

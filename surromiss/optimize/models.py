@@ -26,11 +26,12 @@ OBJECTIVE_LENGTH_SCALE_MAX = 2.0
 CONSTRAINT_LENGTH_SCALE_MAX = 100.0
 
 
-def study_kriging(length_scale_max=CONSTRAINT_LENGTH_SCALE_MAX, kernel="matern52", random_state=None):
+def study_kriging(length_scale_max=CONSTRAINT_LENGTH_SCALE_MAX, kernel="matern52", warm_start=True,
+                  random_state=None):
     """The studies' kriging: ``kernel``, length scales capped at ``length_scale_max`` ranges.
 
-    Two random restarts at the first fit, warm-started refits, a nugget in [1e-12, 1e-6] (numerical
-    robustness on near-duplicate samples). The design variables are in the unit cube, where a
+    Two random restarts at the first fit (at every fit with ``warm_start=False``), warm-started
+    refits, a nugget in [1e-12, 1e-6] (numerical robustness on near-duplicate samples). The design variables are in the unit cube, where a
     Latin hypercube has a standard deviation ``1 / sqrt(12)`` per variable, so the cap is the
     lower bound ``theta = 1 / (12 L**2)`` (:class:`~surromiss.surrogates.Kriging`'s units).
     With few samples the likelihood often sends the length scale of a variable with a modest
@@ -41,7 +42,7 @@ def study_kriging(length_scale_max=CONSTRAINT_LENGTH_SCALE_MAX, kernel="matern52
     if isinstance(v, bool) or not isinstance(v, (int, float, np.floating)) or not np.isfinite(v) or v <= 0:
         raise ConfigError(f"The 'length_scale_max' parameter of study_kriging must be a float > 0, got {v!r}.")
     return Kriging(kernel=kernel, theta_bounds=(min(1.0 / (12.0 * float(v) ** 2), 1e3), 1e3),
-                   nugget_bounds=(1e-12, 1e-6), n_restarts=2, warm_start=True, random_state=random_state)
+                   nugget_bounds=(1e-12, 1e-6), n_restarts=2, warm_start=warm_start, random_state=random_state)
 
 
 class FeasibilityModel:

@@ -51,6 +51,10 @@ class SurrogateSet:
         A family without a predictive standard deviation is used by its means (zero std).
         None: :func:`~surromiss.optimize.models.study_kriging`, the objectives' length scales
         capped at ``OBJECTIVE_LENGTH_SCALE_MAX``, the constraints' at ``CONSTRAINT_LENGTH_SCALE_MAX``.
+        The constraint models are refitted cold (restarts at every fit): warm-started, one
+        C2DTLZ2 run of three (bench_sbo.py, budget 100, seed 2) kept a poor optimum of the
+        constraint's likelihood and lost part of the front (hypervolume 0.82; cold: 0.98 on each
+        of the 3 seeds, at about the same CPU time).
     classifier : classifier or None
         For the feasibility of flags and failed evaluations (default: kriging of the label).
     random_state : int or None
@@ -60,7 +64,7 @@ class SurrogateSet:
         self.spec = spec
         if surrogate is None:  # objectives exploited by their means get bounded length scales
             f_est = study_kriging(OBJECTIVE_LENGTH_SCALE_MAX, random_state=random_state)
-            g_est = study_kriging(CONSTRAINT_LENGTH_SCALE_MAX, random_state=random_state)
+            g_est = study_kriging(CONSTRAINT_LENGTH_SCALE_MAX, warm_start=False, random_state=random_state)
         else:
             f_est = g_est = surrogate
         self.f_model = PerOutputRows(f_est)
