@@ -31,9 +31,10 @@ def study_kriging(length_scale_max=CONSTRAINT_LENGTH_SCALE_MAX, kernel="matern52
     """The studies' kriging: ``kernel``, length scales capped at ``length_scale_max`` ranges.
 
     Two random restarts at the first fit (at every fit with ``warm_start=False``), warm-started
-    refits, a nugget in [1e-12, 1e-6] (numerical robustness on near-duplicate samples). The design variables are in the unit cube, where a
-    Latin hypercube has a standard deviation ``1 / sqrt(12)`` per variable, so the cap is the
-    lower bound ``theta = 1 / (12 L**2)`` (:class:`~surromiss.surrogates.Kriging`'s units).
+    refits, a nugget in [1e-12, 1e-6] (numerical robustness on near-duplicate samples). The
+    design variables are in the unit cube, where a Latin hypercube has a standard deviation
+    ``1 / sqrt(12)`` per variable, so the cap is the lower bound ``theta = 1 / (12 L**2)``
+    (:class:`~surromiss.surrogates.Kriging`'s units).
     With few samples the likelihood often sends the length scale of a variable with a modest
     effect to the bound (a flat mean along it, and an optimiser of the mean wandering to that
     variable's bounds); a Matern-5/2 of length 2 ranges is still nearly linear over the range.
