@@ -75,8 +75,8 @@ def test_artifacts_content_addressed_linked_and_verified(tmp_path):
     repo = Repository(tmp_path)
     doe = run_doe(branin, BRANIN_SPACE, "lhs", 10, 0, SerialRunner(), repo)
     files = {"model.npz": b"\x00weights", "accuracy.json": b'{"r2": 0.98}'}
-    m1 = repo.save_model("kriging", files, meta={"family": "kriging"}, parents=[doe.set_id])
-    m2 = repo.save_model("kriging", files, meta={"family": "kriging"}, parents=[doe.set_id])
+    m1 = repo.save_artifact("model", "kriging", files, meta={"family": "kriging"}, parents=[doe.set_id])
+    m2 = repo.save_artifact("model", "kriging", files, meta={"family": "kriging"}, parents=[doe.set_id])
     assert m1["new"] and not m2["new"] and m1["id"] == m2["id"]
     manifest, paths = repo.artifact(m1["id"])
     assert paths["model.npz"].read_bytes() == b"\x00weights"
@@ -90,9 +90,9 @@ def test_artifacts_content_addressed_linked_and_verified(tmp_path):
         repo.artifact(m1["id"])
     assert any("sha256" in p["problem"] for p in repo.verify())
     with pytest.raises(StoreError, match="no item with id"):
-        repo.save_model("x", files, parents=["deadbeefdeadbeef"])
+        repo.save_artifact("model", "x", files, parents=["deadbeefdeadbeef"])
     with pytest.raises(ConfigError, match="plain names"):
-        repo.save_model("x", {"../evil": b""})
+        repo.save_artifact("model", "x", {"../evil": b""})
 
 
 def test_atomic_write_never_overwrites_silently(tmp_path):
@@ -139,7 +139,7 @@ def _writer(root, tag, n, queue, barrier):
         out = []
         for k in range(n):
             out.append(repo.save_mission({"who": tag, "k": k}, name="shared")["version"])
-            repo.save_model(f"m-{tag}-{k}", {"w.bin": f"{tag}{k}".encode()}, meta={"k": k})
+            repo.save_artifact("model", f"m-{tag}-{k}", {"w.bin": f"{tag}{k}".encode()}, meta={"k": k})
         queue.put((tag, out))
     except BaseException as exc:  # reported to the parent
         queue.put((tag, repr(exc)))

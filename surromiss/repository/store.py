@@ -249,9 +249,56 @@ class Repository:
                                      parents=[(p, "source") for p in parents])
         return {"id": art_id, "path": str(folder), "new": new}
 
-    def save_model(self, name, files, meta=None, parents=()) -> dict:
-        """A fitted surrogate and its accuracy report; see :meth:`save_artifact`."""
-        return self.save_artifact("model", name, files, meta, parents)
+    def save_model(self, model, *, cv_result=None, family=None, name=None, input_names=None,
+                   output_names=None, parents=(), meta=None) -> dict:
+        """Store a fitted surrogate (no pickle), with its cross-validation, linked to its sample set.
+
+        Parameters
+        ----------
+        model : Surrogate
+            A fitted surromiss surrogate (or :class:`~surromiss.surrogates.WeightedEnsemble`).
+        cv_result : CVResult, optional
+            The cross-validation of the run (:func:`~surromiss.surrogates.cross_validate_models`);
+            gives the input and output names, and the CV table and residual quantiles kept.
+        family : str, optional
+            Which of ``cv_result``'s models this is (default: the command-line name of its class).
+        name : str, optional
+            Catalog name (default: the family).
+        input_names, output_names : list of str, optional
+            Needed without ``cv_result``.
+        parents : iterable of str
+            The sample set it was fitted on (its design space gives the input bounds and units).
+        meta : dict, optional
+            More JSON-able metadata (may not override the keys the store sets).
+
+        Returns
+        -------
+        dict
+            ``id``, ``path`` and ``new`` (see :meth:`save_artifact`).
+        """
+        from surromiss.repository.models import model_artifact
+
+        parents = [str(p) for p in parents]
+        files, info = model_artifact(self, model, cv_result=cv_result, family=family, input_names=input_names,
+                                     output_names=output_names, parents=parents, meta=meta)
+        return self.save_artifact("model", name or info["family"], files, info, parents)
+
+    def load_model(self, ref):
+        """A stored model by id (or unique prefix) as a :class:`~surromiss.repository.models.StoredModel`
+        (the fitted surrogate, its inputs, bounds, outputs, cross-validation and parents).
+
+        Raises
+        ------
+        StoreError
+            Unknown id, not a model, missing or corrupt files.
+        """
+        from surromiss.repository.models import read_stored_model
+
+        item = self.catalog.resolve(ref)
+        if item["kind"] != "model":
+            raise StoreError(f"item {item['id']} is a {item['kind']}, not a model")
+        manifest, paths = self.artifact(item["id"])
+        return read_stored_model(item, manifest, paths)
 
     def save_study(self, name, files, meta=None, parents=()) -> dict:
         """A study or optimisation result; see :meth:`save_artifact`."""

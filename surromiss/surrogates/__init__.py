@@ -40,8 +40,7 @@ def make_model(name, **params):
 
 
 from surromiss.surrogates.per_output import PerOutputRows  # noqa: E402
-from surromiss.surrogates.persistence import load_model, save_model  # noqa: E402
-from surromiss.surrogates.report import AccuracyReport  # noqa: E402
+from surromiss.surrogates.persistence import model_files, model_from_files  # noqa: E402
 from surromiss.surrogates.validation import (  # noqa: E402
     METRICS,
     CVResult,
@@ -52,4 +51,4 @@ from surromiss.surrogates.validation import (  # noqa: E402
 
 __all__ = ["Surrogate", "NaNTargetWarning", "Kriging", "RBF", "MARS", "SVR", "FFNN", "RSM",
            "MODELS", "make_model", "cross_validate_models", "CVResult", "metrics", "METRICS",
-           "WeightedEnsemble", "AccuracyReport", "save_model", "load_model", "PerOutputRows"]
+           "WeightedEnsemble", "model_files", "model_from_files", "PerOutputRows"]

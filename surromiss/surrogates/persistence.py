@@ -1,36 +1,33 @@
-"""Save and load fitted surrogates: a folder with ``manifest.json`` and ``arrays.npz`` (no pickle).
+"""Fitted surrogates as plain files: a JSON manifest and an npz of arrays (no pickle).
 
-The manifest records the class, the hyper-parameters, the scalar fitted attributes and where each
-array attribute lives in the npz file; nested lists of arrays (FFNN weights) are stored one array
-per key; fitted sub-models (ensemble members) are saved recursively in sub-folders. Loading
+:func:`model_files` turns a fitted model into ``{file name: bytes}`` and :func:`model_from_files`
+turns them back. The manifest (``surrogate.json``) records the class, the hyper-parameters, the
+scalar fitted attributes and where each array attribute lives in ``arrays.npz``; nested lists of
+arrays (FFNN weights) are stored one array per key; fitted sub-models (ensemble members) are
+encoded the same way under a file-name prefix (``estimators_.0.surrogate.json``...). Decoding
 rebuilds the estimator from a fixed registry of surromiss classes (nothing is imported by name
-from the file) and restores every fitted attribute, so a loaded model predicts exactly what the
-saved one did. See ``models/README.md`` for the layout.
+from the file) and restores every fitted attribute, so a decoded model predicts exactly what the
+encoded one did. The bytes depend only on the model (the npz has fixed time stamps), so the
+repository, which stores these files (:meth:`surromiss.repository.Repository.save_model`), gives
+the same model the same id. See ``models/README.md`` for the layout.
 """
 
 from __future__ import annotations
 
-import datetime as _dt
+import io
 import json
-import logging
-import os
-import shutil
-import tempfile
-from pathlib import Path
+import zipfile
 
 import numpy as np
 
-from surromiss.errors import StoreError
+from surromiss.errors import ConfigError, StoreError
 
-log = logging.getLogger(__name__)
-
-__all__ = ["save_model", "load_model", "DEFAULT_MODEL_DIR", "FORMAT"]
+__all__ = ["model_files", "model_from_files", "FORMAT", "MANIFEST", "ARRAYS"]
 
 FORMAT = "surromiss-surrogate"
-FORMAT_VERSION = 1
-DEFAULT_MODEL_DIR = Path("models")
-_ARRAYS = "arrays.npz"
-_MANIFEST = "manifest.json"
+FORMAT_VERSION = 2
+MANIFEST = "surrogate.json"
+ARRAYS = "arrays.npz"
 
 
 def _registry():
@@ -46,7 +43,7 @@ def _json_value(v):
     """JSON form of a hyper-parameter or scalar attribute, or raise TypeError."""
     if v is None or isinstance(v, (bool, str)):
         return v
-    if isinstance(v, (np.bool_,)):
+    if isinstance(v, np.bool_):
         return bool(v)
     if isinstance(v, (int, np.integer)):
         return int(v)
@@ -94,150 +91,122 @@ def _load_tree(spec, npz):
     return [_load_tree(s, npz) for s in spec]
 
 
-def _write(model, folder: Path, metadata):
-    from sklearn.base import BaseEstimator
+def npz_bytes(arrays: dict) -> bytes:
+    """An ``.npz`` archive of ``arrays`` whose bytes depend only on the arrays (fixed time stamps),
+    readable by :func:`numpy.load` with ``allow_pickle=False``."""
+    buf = io.BytesIO()
+    with zipfile.ZipFile(buf, "w", compression=zipfile.ZIP_STORED) as zf:
+        for key in sorted(arrays):
+            value = np.asarray(arrays[key])
+            if value.dtype == object:
+                raise StoreError(f"cannot store the object array {key!r} (only numeric arrays)")
+            info = zipfile.ZipInfo(f"{key}.npy", date_time=(1980, 1, 1, 0, 0, 0))
+            with zf.open(info, "w", force_zip64=True) as fh:
+                np.lib.format.write_array(fh, value, allow_pickle=False)
+    return buf.getvalue()
 
+
+def _json_bytes(obj) -> bytes:
+    return (json.dumps(obj, indent=1, sort_keys=True, allow_nan=True) + "\n").encode()
+
+
+def model_files(model, prefix: str = "") -> dict:
+    """The files of a fitted surrogate: ``{prefix + "surrogate.json": ..., prefix + "arrays.npz": ...}``
+    plus those of its fitted sub-models under longer prefixes.
+
+    Raises
+    ------
+    ConfigError
+        The model is not fitted, or holds an attribute that has no plain-file form.
+    """
+    from sklearn.base import BaseEstimator
+    from sklearn.exceptions import NotFittedError
+    from sklearn.utils.validation import check_is_fitted
+
+    name = type(model).__name__
+    if name not in _registry():
+        raise ConfigError(f"Only surromiss surrogates can be stored ({', '.join(_registry())}), got {name}.")
+    try:
+        check_is_fitted(model)
+    except NotFittedError:
+        raise ConfigError(f"The {name} model must be fitted before it is stored.") from None
     params = {}
     for k, v in model.get_params(deep=False).items():
         try:
             params[k] = _json_value(v)
         except TypeError as exc:
-            raise StoreError(f"cannot save hyper-parameter {k!r} of {type(model).__name__} "
-                             f"(type {exc})") from None
-    arrays, fitted, trees, subs = {}, {}, {}, {}
-    for k, v in vars(model).items():
+            raise ConfigError(f"cannot store hyper-parameter {k!r} of {name} (type {exc})") from None
+    files, arrays, fitted, trees, subs = {}, {}, {}, {}, {}
+    for k, v in sorted(vars(model).items()):
         if not k.endswith("_") or k.startswith("__"):
             continue
         if isinstance(v, np.ndarray):
-            if v.dtype == object:
-                raise StoreError(f"cannot save object array {k!r} of {type(model).__name__}")
             arrays[k] = v
         elif isinstance(v, BaseEstimator):
-            subs[k] = _save_sub(v, folder, k, metadata=None)
+            subs[k] = f"{prefix}{k}."
+            files.update(model_files(v, subs[k]))
         elif isinstance(v, list) and v and all(isinstance(x, BaseEstimator) for x in v):
-            subs[k] = [_save_sub(x, folder, f"{k}.{i}", metadata=None) for i, x in enumerate(v)]
+            subs[k] = [f"{prefix}{k}.{i}." for i in range(len(v))]
+            for x, p in zip(v, subs[k]):
+                files.update(model_files(x, p))
         elif _is_array_tree(v):
             trees[k] = _store_tree(v, k, arrays)
         else:
             try:
                 fitted[k] = _json_value(v)
             except TypeError as exc:
-                raise StoreError(f"cannot save fitted attribute {k!r} of {type(model).__name__} "
-                                 f"(type {exc})") from None
-    from surromiss import __version__
-
-    manifest = {
-        "format": FORMAT,
-        "format_version": FORMAT_VERSION,
-        "class": type(model).__name__,
-        "surromiss_version": __version__,
-        "created": _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds"),
-        "params": params,
-        "fitted": fitted,
-        "arrays_file": _ARRAYS,
-        "arrays": sorted(k for k in arrays if "/" not in k),
-        "array_trees": trees,
-        "submodels": subs,
-        "metadata": _json_value(metadata or {}),
-    }
-    np.savez(folder / _ARRAYS, **arrays)
-    (folder / _MANIFEST).write_text(json.dumps(manifest, indent=2, allow_nan=True))
+                raise ConfigError(f"cannot store fitted attribute {k!r} of {name} (type {exc})") from None
+    manifest = {"format": FORMAT, "format_version": FORMAT_VERSION, "class": name, "params": params,
+                "fitted": fitted, "arrays": sorted(k for k in arrays if "/" not in k), "array_trees": trees,
+                "submodels": subs}
+    files[prefix + MANIFEST] = _json_bytes(manifest)
+    files[prefix + ARRAYS] = npz_bytes(arrays)
+    return files
 
 
-def _save_sub(model, folder, name, metadata):
-    sub = folder / name
-    sub.mkdir()
-    _write(model, sub, metadata)
-    return name
-
-
-def save_model(model, path=None, *, name=None, overwrite=False, metadata=None):
-    """Save a fitted surrogate to a folder (written atomically: temporary folder + rename).
+def model_from_files(read, prefix: str = "", where: str = "the stored model"):
+    """Rebuild the surrogate encoded by :func:`model_files`.
 
     Parameters
     ----------
-    model : Surrogate or WeightedEnsemble
-        A fitted model.
-    path : str or Path, optional
-        Target folder. Default: ``models/<name>`` with ``name`` defaulting to the class name
-        in lower case.
-    overwrite : bool, default False
-        Replace an existing folder; otherwise an existing folder raises :class:`StoreError`.
-    metadata : dict, optional
-        JSON-able information stored in the manifest (input / output names, sample-set id...).
-
-    Returns
-    -------
-    Path
-        The folder written.
-    """
-    from sklearn.utils.validation import check_is_fitted
-
-    check_is_fitted(model)
-    if path is None:
-        path = DEFAULT_MODEL_DIR / (name or type(model).__name__.lower())
-    path = Path(path)
-    if path.exists() and not overwrite:
-        raise StoreError(f"{path} already exists; pass overwrite=True (or --overwrite) to replace it")
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = Path(tempfile.mkdtemp(prefix=f".{path.name}.", dir=path.parent))
-    try:
-        _write(model, tmp, metadata)
-        if path.exists():
-            old = path.with_name(f".{path.name}.old")
-            shutil.rmtree(old, ignore_errors=True)
-            os.replace(path, old)
-            os.replace(tmp, path)
-            shutil.rmtree(old, ignore_errors=True)
-        else:
-            os.replace(tmp, path)
-    except BaseException:
-        shutil.rmtree(tmp, ignore_errors=True)
-        raise
-    log.info("saved %s to %s", type(model).__name__, path)
-    return path
-
-
-def load_model(path):
-    """Load a surrogate saved by :func:`save_model`.
+    read : callable
+        ``read(file name) -> bytes``; raises :class:`StoreError` for a missing file.
+    where : str
+        Named in the error messages (a folder, an id).
 
     Raises
     ------
     StoreError
-        Missing folder or files, foreign format, unknown class or corrupt arrays.
+        Missing or foreign manifest, newer format, unknown class, corrupt arrays.
     """
-    folder = Path(path)
-    man_path = folder / _MANIFEST
-    if not man_path.is_file():
-        raise StoreError(f"{folder} is not a saved surrogate (no {_MANIFEST})")
     try:
-        manifest = json.loads(man_path.read_text())
-    except json.JSONDecodeError as exc:
-        raise StoreError(f"{man_path}: corrupt manifest ({exc})") from None
-    if manifest.get("format") != FORMAT:
-        raise StoreError(f"{man_path}: not a surromiss surrogate (format {manifest.get('format')!r})")
+        manifest = json.loads(read(prefix + MANIFEST))
+    except (UnicodeDecodeError, json.JSONDecodeError) as exc:
+        raise StoreError(f"{where}: {prefix}{MANIFEST} is corrupt ({exc})") from None
+    if not isinstance(manifest, dict) or manifest.get("format") != FORMAT:
+        found = manifest.get("format") if isinstance(manifest, dict) else type(manifest).__name__
+        raise StoreError(f"{where}: {prefix}{MANIFEST} is not a surromiss surrogate (format {found!r})")
     if int(manifest.get("format_version", 0)) > FORMAT_VERSION:
-        raise StoreError(f"{man_path}: format version {manifest['format_version']} is newer than "
-                         f"this surromiss supports ({FORMAT_VERSION})")
-    reg = _registry()
-    cls = reg.get(manifest.get("class"))
+        raise StoreError(f"{where}: surrogate format version {manifest['format_version']} is newer than "
+                         f"this surromiss supports ({FORMAT_VERSION}); upgrade surromiss")
+    cls = _registry().get(manifest.get("class"))
     if cls is None:
-        raise StoreError(f"{man_path}: unknown surrogate class {manifest.get('class')!r}")
-    params = {k: _from_json(v) for k, v in manifest["params"].items()}
-    model = cls(**params)
+        raise StoreError(f"{where}: unknown surrogate class {manifest.get('class')!r}")
     try:
-        with np.load(folder / manifest.get("arrays_file", _ARRAYS), allow_pickle=False) as npz:
+        model = cls(**{k: _from_json(v) for k, v in manifest["params"].items()})
+        with np.load(io.BytesIO(read(prefix + ARRAYS)), allow_pickle=False) as npz:
             for k in manifest["arrays"]:
                 setattr(model, k, npz[k])
-            for k, spec in manifest.get("array_trees", {}).items():
+            for k, spec in manifest["array_trees"].items():
                 setattr(model, k, _load_tree(spec, npz))
-    except (OSError, KeyError, ValueError) as exc:
-        raise StoreError(f"{folder}: cannot read arrays ({exc})") from None
-    for k, v in manifest["fitted"].items():
-        setattr(model, k, _from_json(v))
-    for k, spec in manifest.get("submodels", {}).items():
-        if isinstance(spec, list):
-            setattr(model, k, [load_model(folder / s) for s in spec])
-        else:
-            setattr(model, k, load_model(folder / spec))
+        for k, v in manifest["fitted"].items():
+            setattr(model, k, _from_json(v))
+        for k, spec in manifest["submodels"].items():
+            subs = [model_from_files(read, p, where) for p in (spec if isinstance(spec, list) else [spec])]
+            setattr(model, k, subs if isinstance(spec, list) else subs[0])
+    except StoreError:
+        raise
+    except (KeyError, TypeError, ValueError, OSError, zipfile.BadZipFile) as exc:
+        raise StoreError(f"{where}: the stored {manifest.get('class')} is corrupt "
+                         f"({type(exc).__name__}: {exc})") from None
     return model
