@@ -23,6 +23,7 @@ __all__ = ["Repository", "default_root", "code_version", "ARTIFACT_FORMAT"]
 
 ARTIFACT_FORMAT = "surromiss-artifact"
 _ARTIFACT_DIRS = {"model": "models", "study": "studies"}
+_CHAIN = ("mission", "sample_set", "model", "study")
 ENV_VAR = "SURROMISS_REPO"
 
 
@@ -148,6 +149,43 @@ class Repository:
                 "SELECT version FROM mission_versions WHERE item_id = ? ORDER BY version",
                 (item["id"],))
         return item
+
+    def lineage(self, ref) -> list[dict]:
+        """The chain of ids of an item, oldest first: mission version -> sample set -> model -> study.
+
+        Walks the catalog's parent links (not earlier mission versions); the first ancestor of each
+        kind is kept. Each entry: ``kind``, ``id``, ``name``, ``created`` and ``what`` (a short
+        description: mission version, plan, family and CV scheme...).
+        """
+        start = self.catalog.resolve(ref)
+        found, queue, seen = {}, [start], {start["id"]}
+        while queue:
+            item = queue.pop(0)
+            found.setdefault(item["kind"], item)
+            for link in self.catalog.links_of(item["id"])[0]:
+                if link["relation"] == "previous_version" or link["id"] in seen:
+                    continue
+                seen.add(link["id"])
+                parent = self.catalog.get_item(link["id"])
+                if parent is not None:
+                    queue.append(parent)
+        return [{"kind": k, "id": found[k]["id"], "name": found[k].get("name"), "created": found[k].get("created"),
+                 "what": self._describe(found[k])} for k in _CHAIN if k in found]
+
+    def _describe(self, item) -> str:
+        meta = item.get("meta") or {}
+        if item["kind"] == "mission":
+            rows = self.catalog.query("SELECT version FROM mission_versions WHERE item_id = ? ORDER BY version",
+                                      (item["id"],))
+            return f"{item.get('name')} " + ", ".join(f"v{r['version']}" for r in rows)
+        if item["kind"] == "sample_set":
+            plan = meta.get("plan")
+            plan = plan.get("name") if isinstance(plan, dict) else plan
+            return f"{plan} n={meta.get('n')} seed={meta.get('seed')} ({item.get('status')})"
+        if item["kind"] == "model":
+            cv = f", {meta['cv']} CV" if meta.get("cv") else ""
+            return f"{meta.get('family', item.get('name'))}{cv}"
+        return str(meta.get("study") or item.get("name") or "")
 
     def items(self, kind=None) -> list[dict]:
         return self.catalog.items(kind)
