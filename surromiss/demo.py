@@ -19,7 +19,6 @@ import json
 import logging
 import math
 import sys
-import tempfile
 import time
 import warnings
 from dataclasses import asdict, dataclass, field, replace
@@ -181,8 +180,9 @@ def _png(fig):
 
 
 def _fit_surrogates(repo, sample_set, outputs, names, settings, spec, parents):
-    """Cross-validate the surrogate families, store the accuracy report and the best model."""
-    from surromiss.surrogates import AccuracyReport, NaNTargetWarning, cross_validate_models, make_model, save_model
+    """Cross-validate the surrogate families and store the best one (with the CV run) in the repository."""
+    from surromiss.report.accuracy import best_family
+    from surromiss.surrogates import NaNTargetWarning, cross_validate_models, make_model
 
     X, Y = sample_set.arrays(outputs)
     ok = np.all(np.isfinite(Y), axis=1)
@@ -194,28 +194,14 @@ def _fit_surrogates(repo, sample_set, outputs, names, settings, spec, parents):
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", NaNTargetWarning)
         res = cross_validate_models(models, X, Y, cv=cv, input_names=names, output_names=outputs)
-    report = AccuracyReport(res, title=f"{spec.name}: surrogate accuracy")
-    best = report.to_dict()["best"]
-    # one family for the stored model: the lowest nRMSE averaged over the outputs (deterministic)
-    family = min(res.model_names, key=lambda m: (float(np.mean(res.scores[m]["nrmse"])), m))
-    with tempfile.TemporaryDirectory() as tmp:
-        written = report.save(Path(tmp) / "accuracy")
-        files = {Path(p).name: Path(p).read_bytes() for p in written.values()}
-        files["accuracy.json"] = json.dumps(report.to_dict(), indent=1, default=float).encode()
-        model = make_model(family).fit(X[ok], Y[ok])
-        folder = save_model(model, Path(tmp) / "model", metadata={"inputs": names, "outputs": outputs,
-                                                                  "sample_set": sample_set.id})
-        for p in sorted(Path(folder).iterdir()):
-            if p.is_file():  # the model's own manifest is kept under a prefixed name
-                files[f"surrogate.{p.name}"] = p.read_bytes()
-        meta = {"family": family, "families": [m.strip() for m in models.split(",")], "cv": res.cv, "inputs": names,
-                "outputs": outputs, "best": best, "n_samples": int(res.X.shape[0]),
-                "nrmse": {o: float(res.scores[best[o]]["nrmse"][j]) for j, o in enumerate(outputs)}}
-        saved = repo.save_model(f"{spec.name} surrogates", files, meta=meta, parents=parents)
+    family = best_family(res)
+    model = make_model(family).fit(X[ok], Y[ok])
+    saved = repo.save_model(model, cv_result=res, family=family, name=f"{spec.name} surrogates", parents=parents,
+                            meta={"families": list(res.model_names)})
     # the dynamic study needs a predictive uncertainty for its exploration infill: the best family
     # if it has one, else kriging when it was cross-validated, else the study's default GP
     study_family = family if getattr(model, "_has_std", False) else (
-        "kriging" if "kriging" in meta["families"] else None)
+        "kriging" if "kriging" in res.model_names else None)
     return saved["id"], family, study_family, ""
 
 

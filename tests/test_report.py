@@ -230,3 +230,69 @@ def test_footprint_figure_with_histories():
     np.testing.assert_allclose(fig.axes[1].get_lines()[0].get_xdata(), e / 1e6)   # MJ/kg
     assert len(fig.axes[1].get_lines()) == n                                       # one edge's profiles
     np.testing.assert_allclose(sorted({ln.get_ydata()[0] for ln in fig.axes[2].get_lines()}), [-60.0, 60.0])
+
+
+# ------------------------------------------------------------------ accuracy and the chain of ids
+def _cv(n=24):
+    from surromiss.surrogates import cross_validate_models
+
+    X = np.random.default_rng(0).random((n, 2))
+    Y = np.c_[1 + 2 * X[:, 0] - X[:, 1], np.sin(4 * X[:, 0]) * X[:, 1]]
+    return cross_validate_models("rsm,mars", X, Y, cv=3, output_names=["a", "b"], input_names=["u", "v"])
+
+
+def test_accuracy_figures_and_page(tmp_path):
+    from surromiss.report.accuracy import accuracy_summary, best_family, parity_figure, residual_figure, \
+        write_accuracy_report
+
+    res = _cv()
+    fig = parity_figure(res)
+    assert len(fig.axes) == 4 and fig.axes[1].get_title().startswith("mars / a\nR2=")
+    np.testing.assert_allclose(fig.axes[3].collections[0].get_offsets()[:, 1], res.predictions["mars"][:, 1])
+    fig = residual_figure(res, families=["rsm"])
+    assert len(fig.axes) == 2
+    np.testing.assert_allclose(fig.axes[1].collections[0].get_offsets()[:, 1],
+                               res.predictions["rsm"][:, 1] - res.Y[:, 1])
+    s = accuracy_summary(res)
+    assert s["best"]["a"] == "rsm" and s["n_samples"] == 24
+    assert s["metrics"]["mars"]["b"]["nrmse"] == pytest.approx(res.scores["mars"]["nrmse"][1])
+    mean = {m: np.mean(res.scores[m]["nrmse"]) for m in ("rsm", "mars")}
+    assert best_family(res) == min(mean, key=mean.get)
+    path = write_accuracy_report(res, tmp_path / "acc.html", stored={"rsm": "abc123"})
+    text = path.read_text()
+    assert text.count("data:image/png;base64,") == 2 and "rsm (abc123)" in text
+    assert f"<td class='num'>{res.scores['mars']['nrmse'][1]:.5g}</td>" in text
+    assert not list(tmp_path.glob(".*"))  # written atomically: no temporary file left
+
+
+def test_study_report_chain_comes_from_the_catalogue_parents(tmp_path):
+    """A study whose metadata names nothing (as `optimize --repo` saves it) but whose parent is a stored
+    model: the report shows mission -> sample set -> model -> study, the DOE and the model's accuracy."""
+    from surromiss.evaluate import SerialRunner, run_doe
+    from surromiss.report.study import build_study_report
+    from surromiss.repository import Repository
+    from surromiss.surrogates import cross_validate_models, make_model
+
+    def f(d):
+        return {"f1": d["a"] ** 2 + d["b"], "f2": (d["a"] - 1) ** 2 - d["b"]}
+
+    with Repository(tmp_path / "repo") as repo:
+        mission = repo.save_mission({"a": {"kind": "optimization", "lower": 0.0, "upper": 2.0}}, name="toy")
+        doe = run_doe(f, {"a": (0.0, 2.0), "b": (0.0, 1.0)}, "lhs", 12, 0, SerialRunner(), repo,
+                      parents=[mission["id"]])
+        X, Y = doe.sample_set.arrays(["f1", "f2"])
+        res = cross_validate_models("rsm", X, Y, cv=3, input_names=["a", "b"], output_names=["f1", "f2"])
+        model = repo.save_model(make_model("rsm").fit(X, Y), cv_result=res, parents=[doe.set_id])
+        result = {"variable_names": ["a", "b"], "objective_names": ["f1", "f2"], "n_evaluations": 2,
+                  "front": {"X": [[0.5, 0.1]], "F": [[0.35, 0.15]], "trusted": [True]},
+                  "evaluations": {"X": [[0.5, 0.1]], "values": {"f1": [0.35], "f2": [0.15]}, "errors": [None]}}
+        study = repo.save_study("toy", {"result.json": json.dumps(result).encode()}, meta={"study": "static"},
+                                parents=[model["id"]])
+        chain = repo.lineage(study["id"])
+        text = build_study_report(repo, study["id"]).render()
+    assert [c["kind"] for c in chain] == ["mission", "sample_set", "model", "study"]
+    assert [c["id"] for c in chain] == [mission["id"], doe.set_id, model["id"], study["id"]]
+    assert f"mission {mission['id']} -&gt; sample set {doe.set_id} -&gt; model {model['id']} -&gt; study" in text
+    assert "DOE: not computed" not in text and "surrogates: not computed" not in text
+    assert f"Model {model['id']}: rsm (RSM)" in text and "capability maps" in text
+    assert f"<td class='num'>{res.scores['rsm']['nrmse'][0]:.5g}</td>" in text

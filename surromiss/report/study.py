@@ -1,6 +1,7 @@
 """The HTML report of a stored study, read entirely from the repository.
 
-Sections: summary; the mission and its parameters with their kinds; the DSM; the nominal
+Sections: summary; the chain of ids (mission version -> sample set -> model -> study, from the
+catalog's parent links); the mission and its parameters with their kinds; the DSM; the nominal
 design (figures of merit, FQA maps, entry corridor, footprint); the DOE and capability maps;
 surrogate accuracy (tables, parity and residual plots); the Pareto front and the study's
 history; the verification table (predicted against true); provenance. A piece the study does
@@ -9,7 +10,7 @@ not have is shown as "not computed" with the reason, never as an error.
 A study artifact may hold (all optional): ``result.json`` (:meth:`StudyResult.to_dict`),
 ``nominal.json`` (the nominal MDA's record), ``provenance.json``, and PNG plots ``fqa.png``,
 ``corridor.png``, ``footprint.png``, ``dsm.png``. Its catalog ``meta`` (or its parents) names
-the mission, sample set and model it came from.
+the mission, sample set and model it came from; else the catalog's chain of parents does.
 """
 
 from __future__ import annotations
@@ -44,29 +45,19 @@ def _read_json(path):
 
 
 def load_study(repo, ref) -> dict:
-    """Everything the report needs about a study: ``{"item", "manifest", "files", "json", "png"}``."""
+    """Everything the report needs about a study: ``{"item", "manifest", "files", "json", "png", "chain"}``
+    (``chain``: :meth:`Repository.lineage`, mission version -> sample set -> model -> study)."""
     item = repo.show(ref)
     if item["kind"] != "study":
         raise StoreError(f"item {item['id']} is a {item['kind']}, not a study; `surromiss report` takes a study id")
     manifest, files = repo.artifact(item["id"])
-    data = {"item": item, "manifest": manifest, "files": files, "json": {}, "png": {}}
+    data = {"item": item, "manifest": manifest, "files": files, "json": {}, "png": {}, "chain": repo.lineage(item["id"])}
     for name, path in files.items():
         if name.endswith(".json"):
             data["json"][name] = _read_json(path)
         elif name.endswith(".png"):
             data["png"][name] = Path(path).read_bytes()
     return data
-
-
-def _parent_of_kind(repo, item, kind):
-    for p in item.get("parents", ()):
-        try:
-            found = repo.catalog.get_item(p["id"])
-        except StoreError:
-            continue
-        if found is not None and found["kind"] == kind:
-            return found
-    return None
 
 
 def _num(v):
@@ -104,9 +95,9 @@ def _mission(page, repo, data, prov):
     sec = page.section("Mission")
     meta = data["item"]["meta"]
     mission = None
-    mid = meta.get("mission_id") or (prov.get("mission") or {}).get("id")
+    mid = _linked_id(data, "mission", meta.get("mission_id") or (prov.get("mission") or {}).get("id"))
     try:
-        found = repo.catalog.get_item(mid) if mid else _parent_of_kind(repo, data["item"], "mission")
+        found = repo.catalog.get_item(mid) if mid else None
         mission = found if found is not None and found.get("content") else None
     except StoreError as exc:
         sec.not_computed("mission", str(exc))
@@ -177,15 +168,12 @@ def _doe(page, repo, data, prov):
 
     sec = page.section("DOE and capability maps")
     meta = data["item"]["meta"]
-    sid = meta.get("sample_set_id") or (prov.get("sample_set") or {}).get("id")
+    sid = _linked_id(data, "sample_set", meta.get("sample_set_id") or (prov.get("sample_set") or {}).get("id"))
     try:
         ss = repo.sample_set(sid) if sid else None
     except StoreError as exc:
         sec.not_computed("sample set", str(exc))
         return
-    if ss is None:
-        found = _parent_of_kind(repo, data["item"], "sample_set")
-        ss = repo.sample_set(found["id"]) if found else None
     if ss is None:
         sec.not_computed("DOE", "the study names no sample set")
         return
@@ -228,43 +216,35 @@ def _doe(page, repo, data, prov):
 
 
 def _accuracy(page, repo, data, prov):
+    from surromiss.report.accuracy import accuracy_section
+
     sec = page.section("Surrogate accuracy")
-    mid = data["item"]["meta"].get("model_id") or prov.get("model")
-    if not mid:
-        found = _parent_of_kind(repo, data["item"], "model")
-        mid = found["id"] if found else None
+    mid = _linked_id(data, "model", data["item"]["meta"].get("model_id") or prov.get("model"))
     if not mid:
         sec.not_computed("surrogates", prov.get("model_note") or "the study names no fitted model")
         return
     try:
-        manifest, files = repo.artifact(mid)
+        stored = repo.load_model(mid)
     except StoreError as exc:
         sec.not_computed("surrogates", str(exc))
         return
-    acc = _read_json(files["accuracy.json"]) if "accuracy.json" in files else (
-        _read_json(files["best.json"]) if "best.json" in files else None)
-    meta = manifest.get("meta") or {}
-    sec.paragraph(f"Model {mid}: {acc.get('cv') if acc else meta.get('cv')} cross-validation on "
-                  f"{acc.get('n_samples') if acc else meta.get('n_samples')} samples; best family overall: "
-                  f"{meta.get('family', '?')} (stored, refitted on all the samples). nRMSE is the RMSE over the "
-                  "standard deviation of the true values.")
-    if acc:
-        rows = []
-        for model, per_out in acc.get("metrics", {}).items():
-            for out, ms in per_out.items():
-                row = {"model": model, "output": out, "best": acc.get("best", {}).get(out) == model}
-                row.update(ms)
-                rows.append(row)
-        cols = ["model", "output", "nrmse", "r2", "rmse", "mae", "max_abs_error", "best"]
-        sec.table(rows, cols, row_class=lambda r: "good" if r.get("best") else "")
-        times = acc.get("cv_time_s") or {}
-        if times:
-            sec.table([{"model": k, "CV time [s]": v} for k, v in times.items()], ["model", "CV time [s]"])
-    for fname, what in (("parity.png", "parity plots"), ("residuals.png", "residual plots")):
-        if fname in files:
-            sec.image(Path(files[fname]).read_bytes(), what, f"Cross-validated {what}.")
-        else:
-            sec.not_computed(what, "not stored with the model")
+    sec.paragraph(f"Model {stored.id}: {stored.family} ({type(stored.model).__name__}), fitted on all the samples "
+                  f"and stored; inputs {', '.join(stored.input_names)}; outputs {', '.join(stored.output_names)}.")
+    if stored.cv is None:
+        sec.not_computed("cross-validation", "the model was stored without one")
+        return
+    accuracy_section(sec, stored.cv, stored={stored.family: stored.id})
+
+
+def _linked_id(data, kind, named=None):
+    """The id of the study's ``kind`` ancestor: the one its metadata names, else the catalog's chain."""
+    return named or next((c["id"] for c in data["chain"] if c["kind"] == kind), None)
+
+
+def _chain(page, data):
+    from surromiss.report.accuracy import chain_section
+
+    chain_section(page, data["chain"])
 
 
 def _pareto(page, result):
@@ -323,7 +303,8 @@ def _stored_space(manifest):
 
 def _design_space(repo, data, prov):
     """The design space of the study's sample set (its display units), None when not found."""
-    sid = data["item"]["meta"].get("sample_set_id") or (prov.get("sample_set") or {}).get("id")
+    sid = _linked_id(data, "sample_set", data["item"]["meta"].get("sample_set_id")
+                     or (prov.get("sample_set") or {}).get("id"))
     try:
         return _stored_space(repo.sample_set(sid).manifest) if sid else None
     except StoreError:
@@ -413,6 +394,7 @@ def build_study_report(repo, ref) -> HTMLReport:
                       f"study {item['id']} - mission {item['meta'].get('mission_name', '?')}")
     sections = [
         ("summary", lambda: _summary(page, data, result, prov)),
+        ("chain", lambda: _chain(page, data)),
         ("mission", lambda: _mission(page, repo, data, prov)),
         ("dsm", lambda: _dsm(page, data)),
         ("nominal", lambda: _nominal(page, data)),

@@ -4,9 +4,11 @@ A stored model is an artifact (``models/<id>/``, see :meth:`Repository.save_arti
 
 - ``surrogate.json`` + ``arrays.npz``: the fitted estimator (:mod:`surromiss.surrogates.persistence`);
 - ``cv.json`` + ``cv.npz`` (when it was cross-validated): the cross-validation of the run it came
-  from: scheme, every family's metrics per output, the best family per output, CV times, this
+  from: scheme, every family's metrics per output, the best family per output, this
   family's per-output quantiles of the absolute CV residuals, and the samples and out-of-fold
   predictions of every family (so that the accuracy report can be drawn again from the store).
+  The CV times are facts of the run, not of the model: they go in the manifest's ``run_info``
+  (outside the id), so fitting the same thing again gives the same id.
 
 Its catalog ``meta`` holds the family, hyper-parameters, input names, bounds and units, output
 names, the CV scheme and this family's nRMSE and residual quantiles per output.
@@ -123,8 +125,7 @@ def _cv_files(cv_result, family):
            "outputs": list(r.output_names), "families": r.model_names, "family": family,
            "metrics": {m: {o: {k: float(r.scores[m][k][j]) for k in METRICS} for j, o in enumerate(r.output_names)}
                        for m in r.model_names},
-           "cv_time_s": {m: float(t) for m, t in r.fit_time.items()}, "best": r.best("nrmse"), "best_by": "nrmse",
-           "residual_quantiles": quant}
+           "best": r.best("nrmse"), "best_by": "nrmse", "residual_quantiles": quant}
     arrays = {"X": r.X, "Y": r.Y, **{f"pred/{m}": r.predictions[m] for m in r.model_names}}
     text = json.dumps(doc, indent=1, sort_keys=True, allow_nan=True) + "\n"
     return {"cv.json": text.encode(), "cv.npz": npz_bytes(arrays)}, doc
@@ -132,7 +133,8 @@ def _cv_files(cv_result, family):
 
 def model_artifact(repo, model, *, cv_result=None, family=None, input_names=None, output_names=None,
                    parents=(), meta=None):
-    """``(files, meta)`` of the artifact :meth:`Repository.save_model` stores."""
+    """``(files, meta, run_info)`` of the artifact :meth:`Repository.save_model` stores (``run_info``:
+    the CV times, kept in the manifest outside the id so that the same fit gets the same id)."""
     from surromiss.surrogates.persistence import model_files
 
     files = model_files(model)
@@ -164,7 +166,8 @@ def model_artifact(repo, model, *, cv_result=None, family=None, input_names=None
     if clash:
         raise ConfigError(f"meta may not set {', '.join(clash)} (the stored model sets them)")
     info.update(meta or {})
-    return files, canonical(info)  # non-finite floats (nRMSE of a constant output) as strings
+    run_info = {"cv_time_s": dict(cv_result.fit_time)} if cv_result is not None else {}
+    return files, canonical(info), run_info  # non-finite floats (nRMSE of a constant output) as strings
 
 
 def read_stored_model(item, manifest, paths) -> StoredModel:
@@ -183,7 +186,8 @@ def read_stored_model(item, manifest, paths) -> StoredModel:
 
     model = model_from_files(read, where=where)
     meta = manifest.get("meta") or {}
-    cv = _read_cv(read, where) if "cv.json" in paths else None
+    times = (manifest.get("run_info") or {}).get("cv_time_s") or {}
+    cv = _read_cv(read, where, times) if "cv.json" in paths else None
     lower, upper = meta.get("lower"), meta.get("upper")
     try:
         return StoredModel(id=item["id"], model=model, family=meta["family"], input_names=list(meta["inputs"]),
@@ -196,7 +200,7 @@ def read_stored_model(item, manifest, paths) -> StoredModel:
         raise StoreError(f"{where}: its metadata is incomplete or corrupt ({type(exc).__name__}: {exc})") from None
 
 
-def _read_cv(read, where):
+def _read_cv(read, where, times):
     import io
 
     from surromiss.surrogates.validation import CVResult, metrics
@@ -209,7 +213,7 @@ def _read_cv(read, where):
             X, Y = npz["X"], npz["Y"]
             preds = {m: npz[f"pred/{m}"] for m in doc["families"]}
         return CVResult(X=X, Y=Y, predictions=preds, scores={m: metrics(Y, p) for m, p in preds.items()},
-                        fit_time=dict(doc["cv_time_s"]), output_names=list(doc["outputs"]),
+                        fit_time={m: float(times.get(m, np.nan)) for m in preds}, output_names=list(doc["outputs"]),
                         input_names=list(doc["inputs"]), cv=doc["scheme"])
     except StoreError:
         raise

@@ -13,7 +13,7 @@ from pathlib import Path
 from surromiss.errors import ConfigError, StoreError
 from surromiss.repository.catalog import Catalog, utc_now
 from surromiss.repository.files import atomic_write_bytes, atomic_write_json, fsync_dir, read_json
-from surromiss.repository.hashing import content_hash, file_sha256
+from surromiss.repository.hashing import canonical, content_hash, file_sha256
 from surromiss.repository.missions import diff_contents, mission_content
 from surromiss.repository.samples import SampleSet
 
@@ -224,7 +224,7 @@ class Repository:
                          (status, json.dumps(merged, sort_keys=True), item_id))
 
     # -- models and studies ------------------------------------------------------------
-    def save_artifact(self, kind, name, files: dict, meta=None, parents=()) -> dict:
+    def save_artifact(self, kind, name, files: dict, meta=None, parents=(), run_info=None) -> dict:
         """Save a fitted model (``kind="model"``) or a study/optimisation result (``"study"``).
 
         Parameters
@@ -235,6 +235,9 @@ class Repository:
             JSON-able description (family, hyper-parameters, accuracy summary...).
         parents : iterable of str
             Ids of the items it came from (sample sets, missions, models).
+        run_info : dict, optional
+            JSON-able facts of the run that made it (timings) kept in the manifest but, like the
+            code version, not part of the id: the first save's values stay.
 
         Returns
         -------
@@ -259,8 +262,9 @@ class Repository:
         for p in parents:
             self.catalog.resolve(p)  # a link to nothing is a mistake
         manifest = {"format": ARTIFACT_FORMAT, "kind": kind, "name": name, "meta": meta or {},
-                    "files": hashes, "parents": sorted(parents), "code_version": code_version()}
-        art_id = content_hash({k: v for k, v in manifest.items() if k != "code_version"})
+                    "files": hashes, "parents": sorted(parents)}
+        art_id = content_hash(manifest)
+        manifest.update(code_version=code_version(), run_info=canonical(run_info or {}))
         manifest["id"] = art_id
         folder = self.root / _ARTIFACT_DIRS[kind] / art_id
         new = not folder.exists()
@@ -317,9 +321,10 @@ class Repository:
         from surromiss.repository.models import model_artifact
 
         parents = [str(p) for p in parents]
-        files, info = model_artifact(self, model, cv_result=cv_result, family=family, input_names=input_names,
-                                     output_names=output_names, parents=parents, meta=meta)
-        return self.save_artifact("model", name or info["family"], files, info, parents)
+        files, info, run_info = model_artifact(self, model, cv_result=cv_result, family=family,
+                                               input_names=input_names, output_names=output_names,
+                                               parents=parents, meta=meta)
+        return self.save_artifact("model", name or info["family"], files, info, parents, run_info=run_info)
 
     def load_model(self, ref):
         """A stored model by id (or unique prefix) as a :class:`~surromiss.repository.models.StoredModel`

@@ -1,0 +1,111 @@
+"""`surromiss fit`: default outputs (figures of merit only), the models stored in the catalogue with the
+sample set as parent, the accuracy report, and one-line errors."""
+
+import json
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from surromiss.cli import main
+from surromiss.commands.fit import choose_columns
+from surromiss.evaluate import SerialRunner, run_doe
+from surromiss.repository import Repository
+from surromiss.surrogates import make_model
+
+
+def _toy(design):
+    x, y = float(design["a"]), float(design["b"])
+    return {"f": 1.0 + 2.0 * x - y, "g": np.sin(3.0 * x) * y, "reasons": "" if x < 1 else "x large",
+            "flag.big": x > 1.5, "feasible": x <= 1.5, "time.total": 0.01 * x, "mda_iterations": 1 + int(x),
+            "never": float("nan"), "constant": 3.0, "copy_of_a": x}
+
+
+class _Space:
+    names = ("a", "b")
+    lower = (0.0, -1.0)
+    upper = (2.0, 1.0)
+    units = ("m", "-")
+
+
+@pytest.fixture()
+def sample_set(tmp_path):
+    repo = Repository(tmp_path / "repo")
+    mission = repo.save_mission({"a": {"kind": "optimization", "lower": 0.0, "upper": 2.0}}, name="toy")
+    doe = run_doe(_toy, _Space(), "lhs", 20, 0, SerialRunner(), repo, parents=[mission["id"]])
+    repo.close()
+    return tmp_path / "repo", doe.set_id, mission["id"]
+
+
+def test_default_outputs_are_the_figures_of_merit_with_pandas_string_columns(sample_set):
+    root, set_id, _ = sample_set
+    with Repository(root) as repo:
+        ss = repo.sample_set(set_id)
+        df, man = ss.frame(), ss.manifest
+    assert not pd.api.types.is_numeric_dtype(df["reasons"].dtype)  # the column that crashed np.issubdtype
+    inputs, outputs, skipped = choose_columns(df, man)
+    assert inputs == ["a", "b"] and outputs == ["f", "g"]
+    assert set(skipped) == {"never", "constant", "copy_of_a"}
+    assert "finite in 0 of 20" in skipped["never"] and skipped["constant"] == "constant (3)"
+    with pytest.raises(Exception, match="column 'reasons' is not numeric"):
+        choose_columns(df, man, outputs=["reasons"])
+
+
+def test_fit_stores_every_family_in_the_catalogue(sample_set, tmp_path, capsys):
+    root, set_id, mission_id = sample_set
+    report = tmp_path / "acc.html"
+    assert main(["fit", str(root / "doe" / set_id), "--models", "rsm,rbf", "--cv", "4", "--report", str(report),
+                 "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["outputs"] == ["f", "g"] and out["n_samples"] == 20 and out["sample_set"] == set_id
+    assert set(out["models"]) == {"rsm", "rbf"} and out["metrics"]["rsm"]["f"]["nrmse"] < 1e-10
+    mean = {m: np.mean([v["nrmse"] for v in out["metrics"][m].values()]) for m in ("rsm", "rbf")}
+    best = min(mean, key=mean.get)
+    assert out["best_family"] == best
+    assert not (tmp_path / "models").exists()  # nothing outside the catalogue
+    with Repository(root) as repo:
+        sm = repo.load_model(out["models"]["rsm"])
+        assert sm.parents == [set_id] and sm.output_names == ["f", "g"]
+        X, Y = repo.sample_set(set_id).arrays(["f", "g"])
+        np.testing.assert_allclose(sm.model.predict(X), make_model("rsm").fit(X, Y).predict(X), rtol=1e-12, atol=1e-12)
+        np.testing.assert_allclose(sm.model.predict(X)[:, 0], Y[:, 0], atol=1e-10)  # f is a plane
+        assert [c["kind"] for c in repo.lineage(sm.id)] == ["mission", "sample_set", "model"]
+        assert repo.verify() == []
+    page = report.read_text()
+    assert mission_id in page and set_id in page and out["models"]["rbf"] in page
+    assert page.count("data:image/png;base64,") == 2 and "<tr class='good'>" in page
+    # again by id, text output: same content, same ids
+    assert main(["fit", set_id[:8], "--repo", str(root), "--models", "rsm,rbf", "--cv", "4",
+                 "--report", str(report)]) == 0
+    text = capsys.readouterr().out
+    assert f"model {best:8s} {out['models'][best]}   <- best overall" in text
+    assert "outputs not fitted: " in text and "never (finite in 0 of 20 samples (need 10))" in text
+    assert "constant (constant (3))" in text and "copy_of_a (a copy of an input)" in text
+
+
+def test_fit_a_table_and_one_line_errors(sample_set, tmp_path, capsys):
+    root, set_id, _ = sample_set
+    rng = np.random.default_rng(0)
+    X = rng.random((30, 2))
+    df = pd.DataFrame({"x.a": X[:, 0], "x.b": X[:, 1], "y.f": 1 + X[:, 0] - 2 * X[:, 1],
+                       "y.g": np.sin(3 * X[:, 0]) + X[:, 1]})
+    df.loc[4, "y.g"] = np.nan
+    csv = tmp_path / "s.csv"
+    df.to_csv(csv, index=False)
+    assert main(["fit", str(csv), "--models", "rsm", "--cv", "3", "--no-save", "--json"]) == 0
+    s = json.loads(capsys.readouterr().out)
+    assert s["inputs"] == ["x.a", "x.b"] and s["outputs"] == ["y.f", "y.g"] and "models" not in s
+    assert s["n_samples"] == 29 and s["n_excluded_nan"] == 1
+    assert main(["fit", str(csv), "--models", "rsm", "--cv", "3", "--repo", str(tmp_path / "r2"),
+                 "--report", str(tmp_path / "a.html"), "--json"]) == 0
+    mid = json.loads(capsys.readouterr().out)["models"]["rsm"]
+    with Repository(tmp_path / "r2") as repo:
+        sm = repo.load_model(mid)
+        assert sm.parents == [] and sm.meta["samples"] == "s.csv" and sm.lower is None
+    assert main(["fit", str(csv), "--models", "gp", "--no-save"]) == 2
+    assert main(["fit", str(csv), "--outputs", "nope", "--no-save"]) == 2
+    assert main(["fit", str(tmp_path / "missing.csv")]) == 2
+    assert main(["fit", str(root / "doe" / set_id), "--models", "rsm", "--repo", str(tmp_path / "r2")]) == 2
+    err = capsys.readouterr().err
+    assert "unknown surrogate 'gp'" in err and "unknown column(s) nope" in err and "no such file" in err
+    assert f"sample set {set_id} is not in repository" in err and "Traceback" not in err
