@@ -81,6 +81,9 @@ def test_fit_stores_every_family_in_the_catalogue(sample_set, tmp_path, capsys):
     assert f"model {best:8s} {out['models'][best]}   <- best overall" in text
     assert "outputs not fitted: " in text and "never (finite in 0 of 20 samples (need 10))" in text
     assert "constant (constant (3))" in text and "copy_of_a (a copy of an input)" in text
+    assert main(["repo", "show", out["models"]["rsm"][:8], "--repo", str(root)]) == 0
+    shown = capsys.readouterr().out
+    assert f"chain         mission {mission_id} -> sample_set {set_id} -> model {out['models']['rsm']}" in shown
 
 
 def test_fit_a_table_and_one_line_errors(sample_set, tmp_path, capsys):

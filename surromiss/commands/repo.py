@@ -57,6 +57,7 @@ def run(args) -> int:
                            for r in rows], ["path", "change", "old", "new"])
     if action == "show":
         item = repo.show(args.id)
+        item["chain"] = repo.lineage(item["id"])
         if item["kind"] == "sample_set":
             item["manifest"] = repo.sample_set(item["id"]).manifest
             if not args.json:  # the text view lists failures by count only
@@ -67,6 +68,7 @@ def run(args) -> int:
         else:
             for key in ("id", "kind", "name", "path", "created", "code_version", "status"):
                 print(f"{key:13s} {item.get(key) if item.get(key) is not None else ''}")
+            print(f"{'chain':13s} " + " -> ".join(f"{c['kind']} {c['id']}" for c in item["chain"]))
             for rel in ("parents", "children"):
                 for link in item.get(rel, []):
                     print(f"{rel[:-1] if rel == 'parents' else 'child':13s} {link['id']} ({link['relation']})")

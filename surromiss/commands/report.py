@@ -1,4 +1,5 @@
-"""``surromiss report ID [--repo DIR] [--out FILE] [--json]``: one self-contained HTML file for a study."""
+"""``surromiss report ID [--repo DIR] [--out FILE] [--json]``: one self-contained HTML file for a study,
+with its chain of ids (mission version -> sample set -> model -> study) from the catalogue."""
 
 from surromiss.commands._common import print_json
 
@@ -28,10 +29,11 @@ def run(args):
         item = repo.catalog.resolve(args.id)
         out = Path(args.out or f"report-{item['id'][:12]}.html")
         path = write_study_report(repo, item["id"], out)
+        chain = repo.lineage(item["id"])
     finally:
         repo.close()
     if args.json:
-        print_json({"study": item["id"], "report": str(path), "bytes": path.stat().st_size})
+        print_json({"study": item["id"], "report": str(path), "bytes": path.stat().st_size, "chain": chain})
         return 0
     print(path)
     return 0
