@@ -112,3 +112,30 @@ def test_fit_a_table_and_one_line_errors(sample_set, tmp_path, capsys):
     err = capsys.readouterr().err
     assert "unknown surrogate 'gp'" in err and "unknown column(s) nope" in err and "no such file" in err
     assert f"sample set {set_id} is not in repository" in err and "Traceback" not in err
+
+
+@pytest.mark.slow
+def test_doe_fit_report_chain_on_horus(tmp_path, capsys, horus_path):
+    """The user's chain on a small HORUS-2B DOE: doe -> fit (no --outputs) -> a study on the model -> report."""
+    from surromiss.report.study import build_study_report
+
+    root = tmp_path / "R"
+    assert main(["doe", str(horus_path), "--n", "8", "--repo", str(root), "--workers", "1", "--no-progress",
+                 "--json"]) == 0
+    set_id = json.loads(capsys.readouterr().out)["id"]
+    assert main(["fit", str(root / "doe" / set_id), "--models", "rsm,rbf", "--cv", "4", "--repo", str(root),
+                 "--report", str(tmp_path / "acc.html"), "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    fitted = set(out["outputs"])
+    assert {"corridor_mean_width", "stable_fraction", "max_lift_to_drag", "footprint_area"} <= fitted
+    assert not fitted & {"feasible", "mda_iterations", "time.total", "flag.untrimmable", "point", "elapsed",
+                         "mass", "system.cog.dx", "entry_flight_path_angle"}
+    with Repository(root) as repo:
+        sm = repo.load_model(out["models"]["rbf"])
+        assert sm.units == ["m", "deg"] and sm.input_names == ["system.cog.dx", "mission.entry.flight_path_angle"]
+        result = {"variable_names": sm.input_names, "objective_names": ["corridor_mean_width"], "n_evaluations": 0,
+                  "front": {"X": [], "F": []}}
+        study = repo.save_study("on the model", {"result.json": json.dumps(result).encode()}, parents=[sm.id])
+        text = build_study_report(repo, study["id"]).render()
+    mission_id = repo.lineage(sm.id)[0]["id"]
+    assert f"mission {mission_id} -&gt; sample set {set_id} -&gt; model {sm.id} -&gt; study {study['id']}" in text
