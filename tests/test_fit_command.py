@@ -9,6 +9,7 @@ import pytest
 
 from surromiss.cli import main
 from surromiss.commands.fit import choose_columns
+from surromiss.design_space import DesignSpace
 from surromiss.evaluate import SerialRunner, run_doe
 from surromiss.repository import Repository
 from surromiss.surrogates import make_model
@@ -21,18 +22,14 @@ def _toy(design):
             "never": float("nan"), "constant": 3.0, "copy_of_a": x}
 
 
-class _Space:
-    names = ("a", "b")
-    lower = (0.0, -1.0)
-    upper = (2.0, 1.0)
-    units = ("m", "-")
+SPACE = DesignSpace(("a", "b"), (0.0, -1.0), (2.0, 1.0), units=("m", "-"))
 
 
 @pytest.fixture()
 def sample_set(tmp_path):
     repo = Repository(tmp_path / "repo")
     mission = repo.save_mission({"a": {"kind": "optimization", "lower": 0.0, "upper": 2.0}}, name="toy")
-    doe = run_doe(_toy, _Space(), "lhs", 20, 0, SerialRunner(), repo, parents=[mission["id"]])
+    doe = run_doe(_toy, SPACE, "lhs", 20, 0, SerialRunner(), repo, parents=[mission["id"]])
     repo.close()
     return tmp_path / "repo", doe.set_id, mission["id"]
 

@@ -6,6 +6,7 @@ import json
 import numpy as np
 import pytest
 
+from surromiss.design_space import DesignSpace
 from surromiss.errors import ConfigError, StoreError
 from surromiss.evaluate import SerialRunner, run_doe
 from surromiss.repository import Repository
@@ -17,17 +18,14 @@ def _toy(design):
     return {"f": 1.0 + 2.0 * x - y, "g": np.sin(3.0 * x) * y + 0.5 * y ** 2}
 
 
-class _Space:
-    names = ("a", "b")
-    lower = (0.0, -1.0)
-    upper = (2.0, 1.0)
-    units = ("m", "deg")
+SPACE = DesignSpace(("a", "b"), (0.0, -1.0), (2.0, 1.0), nominal=(1.5, 0.0), units=("m", "deg"),
+                    factors=(1.0, np.pi / 180))
 
 
 @pytest.fixture(scope="module")
 def stored(tmp_path_factory):
     repo = Repository(tmp_path_factory.mktemp("repo"))
-    doe = run_doe(_toy, _Space(), "lhs", 24, 0, SerialRunner(), repo)
+    doe = run_doe(_toy, SPACE, "lhs", 24, 0, SerialRunner(), repo)
     X, Y = doe.sample_set.arrays(["f", "g"])
     return repo, doe.set_id, X, Y
 
@@ -59,6 +57,7 @@ def test_round_trip_predicts_exactly(stored, family):
     np.testing.assert_array_equal(sm.lower, [0.0, -1.0])
     np.testing.assert_array_equal(sm.upper, [2.0, 1.0])
     assert sm.units == ["m", "deg"] and sm.parents == [set_id]
+    assert sm.design_space.nominal().tolist() == [1.5, 0.0] and sm.design_space.factors == SPACE.factors
     # the CV run comes back: same out-of-fold predictions, same metrics, the band is their quantile
     np.testing.assert_array_equal(sm.cv.predictions[family], res.predictions[family])
     np.testing.assert_array_equal(sm.cv.scores[family]["nrmse"], res.scores[family]["nrmse"])
@@ -76,6 +75,9 @@ def test_ensemble_with_submodels_round_trip(stored):
     sm = repo.load_model(saved["id"])
     np.testing.assert_array_equal(sm.model.predict(X), e.predict(X))
     assert sm.cv is None and np.all(np.isinf(sm.band()))
+    sub = repo.load_model(repo.save_model(make_model("rsm").fit(X[:, 1:], Y), input_names=["b"],
+                                          output_names=["f", "g"], parents=[set_id])["id"])
+    assert sub.design_space.names == ("b",) and sub.units == ["deg"] and sub.lower.tolist() == [-1.0]
     files = json.loads((repo.root / "models" / saved["id"] / "manifest.json").read_text())["files"]
     assert "estimators_.1.surrogate.json" in files
 

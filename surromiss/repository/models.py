@@ -10,8 +10,8 @@ A stored model is an artifact (``models/<id>/``, see :meth:`Repository.save_arti
   The CV times are facts of the run, not of the model: they go in the manifest's ``run_info``
   (outside the id), so fitting the same thing again gives the same id.
 
-Its catalog ``meta`` holds the family, hyper-parameters, input names, bounds and units, output
-names, the CV scheme and this family's nRMSE and residual quantiles per output.
+Its catalog ``meta`` holds the family, hyper-parameters, input names, their design space (the
+sample set's, restricted to the inputs: bounds, nominal values, units), output names, the CV scheme and this family's nRMSE and residual quantiles per output.
 """
 
 from __future__ import annotations
@@ -72,6 +72,15 @@ class StoredModel:
     meta: dict = field(default_factory=dict)
 
     @property
+    def design_space(self):
+        """The :class:`~surromiss.design_space.DesignSpace` of the inputs (the sample set's, restricted
+        to the model's inputs: bounds, nominal values, display units), None when the model has none."""
+        from surromiss.design_space import DesignSpace
+
+        space = self.meta.get("design_space")
+        return DesignSpace.from_dict(space) if space else None
+
+    @property
     def params(self) -> dict:
         return self.model.get_params(deep=False)
 
@@ -96,7 +105,7 @@ def _family_of(model) -> str:
 
 
 def _space_of(repo, parents, input_names):
-    """Bounds and units of ``input_names`` from the design space of a sample set among ``parents``."""
+    """``(design space dict of input_names, sample-set id)`` from a sample set among ``parents``."""
     for ref in parents:
         item = repo.catalog.resolve(ref)
         if item["kind"] != "sample_set":
@@ -107,10 +116,9 @@ def _space_of(repo, parents, input_names):
             raise ConfigError(f"the model's inputs ({', '.join(input_names)}) are not among the design "
                               f"variables of sample set {item['id']} ({', '.join(names)})")
         pos = [names.index(n) for n in input_names]
-        units = space.get("units")
-        return ([float(space["lower"][i]) for i in pos], [float(space["upper"][i]) for i in pos],
-                [units[i] for i in pos] if units else None, item["id"])
-    return None, None, None, None
+        sub = {k: [v[i] for i in pos] for k, v in space.items() if isinstance(v, list) and len(v) == len(names)}
+        return sub, item["id"]
+    return None, None
 
 
 def _cv_files(cv_result, family):
@@ -151,10 +159,9 @@ def model_artifact(repo, model, *, cv_result=None, family=None, input_names=None
     n_in = getattr(model, "n_features_in_", len(input_names))
     if n_in != len(input_names):
         raise ConfigError(f"the model has {n_in} inputs but {len(input_names)} input names were given")
-    lower, upper, units, set_id = _space_of(repo, parents, input_names)
+    space, set_id = _space_of(repo, parents, input_names)
     info = {"family": family, "class": type(model).__name__, "params": json.loads(files["surrogate.json"])["params"],
-            "inputs": input_names, "outputs": output_names, "lower": lower, "upper": upper, "units": units,
-            "sample_set": set_id}
+            "inputs": input_names, "outputs": output_names, "design_space": space, "sample_set": set_id}
     if cv_result is not None:
         cv_files, doc = _cv_files(cv_result, family)
         files.update(cv_files)
@@ -188,13 +195,13 @@ def read_stored_model(item, manifest, paths) -> StoredModel:
     meta = manifest.get("meta") or {}
     times = (manifest.get("run_info") or {}).get("cv_time_s") or {}
     cv = _read_cv(read, where, times) if "cv.json" in paths else None
-    lower, upper = meta.get("lower"), meta.get("upper")
+    space = meta.get("design_space") or {}
     try:
         return StoredModel(id=item["id"], model=model, family=meta["family"], input_names=list(meta["inputs"]),
                            output_names=list(meta["outputs"]),
-                           lower=None if lower is None else np.asarray(lower, float),
-                           upper=None if upper is None else np.asarray(upper, float), units=meta.get("units"),
-                           cv=cv, residual_quantiles=meta.get("residual_quantiles") or {},
+                           lower=np.asarray(space["lower"], float) if "lower" in space else None,
+                           upper=np.asarray(space["upper"], float) if "upper" in space else None,
+                           units=space.get("units"), cv=cv, residual_quantiles=meta.get("residual_quantiles") or {},
                            parents=list(manifest.get("parents") or []), meta=meta)
     except (KeyError, TypeError, ValueError) as exc:
         raise StoreError(f"{where}: its metadata is incomplete or corrupt ({type(exc).__name__}: {exc})") from None
