@@ -22,7 +22,7 @@ import numpy as np
 
 from surromiss.errors import ConfigError, StoreError
 
-__all__ = ["model_files", "model_from_files", "FORMAT", "MANIFEST", "ARRAYS"]
+__all__ = ["model_files", "model_from_files", "npz_bytes", "FORMAT", "MANIFEST", "ARRAYS"]
 
 FORMAT = "surromiss-surrogate"
 FORMAT_VERSION = 2
