@@ -7,7 +7,7 @@ import pytest
 
 from surromiss.errors import ConfigError
 from surromiss.optimize import DynamicStudy, StaticStudy, run_study
-from surromiss.optimize.evaluation import Outcome
+from surromiss.evaluate import Result
 
 FAST = dict(pop_size=20, n_gen=15)
 
@@ -121,7 +121,7 @@ def test_custom_runner_gets_one_batch_per_iteration():
 
     def runner(f, items):
         batches.append(len(items))
-        return [Outcome(value=f(x)) for x in items]
+        return [Result(i, value=f(x)) for i, x in enumerate(items)]
 
     res = DynamicStudy(zdt1_point, BOX, OBJ, budget=20, n_init=10, batch_size=5, runner=runner, seed=0,
                        **FAST).run()
@@ -137,8 +137,8 @@ def test_single_objective_with_trust_region_sqp_refinement():
     res = study.run()
     assert res.n_evaluations <= 24
     assert res.F[0, 0] < 1e-4
-    assert len(study.refine_steps_) >= 1
-    assert any(s.get("accepted") for s in study.refine_steps_) or res.F[0, 0] < 1e-6
+    assert len(study.infill_.refine_steps_) >= 1
+    assert any(s.get("accepted") for s in study.infill_.refine_steps_) or res.F[0, 0] < 1e-6
 
 
 def test_maximize_objective_comes_back_in_its_own_sign():
@@ -269,18 +269,18 @@ def test_three_objective_study_spreads_its_picks_over_reference_directions():
     default = DynamicStudy(dtlz2, (np.zeros(4), np.ones(4)), obj, budget=12, n_init=10, vectorized=True, seed=0,
                            **FAST)
     default.run()
-    assert default.n_spread_ == 0 and default.n_exploit_ == 5  # measured best on DTLZ2: all by the means
+    assert default.infill_.n_spread_ == 0 and default.infill_.n_exploit_ == 5  # measured best on DTLZ2: all by the means
     st = DynamicStudy(dtlz2, (np.zeros(4), np.ones(4)), obj, budget=30, n_init=10, batch_size=10, n_spread=5,
                       vectorized=True, seed=0, **FAST)
     res = st.run()
     # last pick: 20 evaluations made + 5 to spread, so at most 12 directions: p = 3 gives C(5, 2) = 10
-    assert st.n_spread_ == 5 and st.ref_dirs_.shape == (10, 3)
+    assert st.infill_.n_spread_ == 5 and st.infill_.ref_dirs_.shape == (10, 3)
     assert res.n_evaluations == 30
     F = np.column_stack([st.archive_.values[k] for k in ("f1", "f2", "f3")])
     assert np.all(np.linalg.norm(F, axis=1) >= 1 - 1e-12)  # DTLZ2 never goes below the unit sphere
     two = DynamicStudy(zdt1, BOX, OBJ, budget=12, n_init=8, vectorized=True, seed=0, **FAST)
     two.run()
-    assert two.n_spread_ == 0 and not hasattr(two, "ref_dirs_")
+    assert two.infill_.n_spread_ == 0 and not hasattr(two.infill_, "ref_dirs_")
 
 
 def test_a_larger_budget_does_not_change_the_first_evaluations():
@@ -291,3 +291,155 @@ def test_a_larger_budget_does_not_change_the_first_evaluations():
     for st in runs:
         st.run()
     np.testing.assert_array_equal(runs[0].archive_.X, runs[1].archive_.X[:20])
+
+
+# ---- the parts of a study: problem, infill, termination, storage, runner ---------------------------
+from surromiss.evaluate import ProcessRunner, SerialRunner  # noqa: E402
+from surromiss.optimize import (ExpensiveFunction, Infill, InfillStrategy, StaticInfill, StudyProblem,  # noqa: E402
+                                StudyStorage, Termination)
+from surromiss.optimize.spec import DesignSpace  # noqa: E402
+
+
+class CornerInfill(InfillStrategy):
+    """A user's strategy: the corners x = (t, 0, 0), t on a fixed grid, asks ``2 q`` (too many)."""
+
+    def setup(self, study):
+        super().setup(study)
+        self.asked_ = []
+
+    def propose(self, study, iteration, q):
+        t = (np.arange(2 * q) + 0.5 + iteration * 2 * q) / 60.0 % 1.0
+        U = np.column_stack([t, np.zeros((2 * q, study.space_.n_var - 1))])
+        self.asked_.append(len(U))
+        p = study.surrogates_.predict(U)
+        return U, (p["F"], p["F_std"])
+
+
+def test_a_user_written_infill_plugs_in_and_the_budget_still_caps_it():
+    problem = StudyProblem(zdt1, BOX, OBJ, vectorized=True)
+    study = DynamicStudy(problem, infill=CornerInfill(batch_size=3), termination=Termination(17), n_init=8, seed=0)
+    res = study.run()
+    assert res.n_evaluations == 17 == len(study.archive_)
+    assert study.infill_.asked_ == [6, 6, 6]  # q = 3 each time: the first 3 of the 6 are evaluated
+    infill = np.array(study.archive_.source) == "infill"
+    assert infill.sum() == 9
+    X = study.archive_.X[infill]
+    np.testing.assert_array_equal(X[:, 1:], 0.0)  # only the strategy's designs were evaluated
+    np.testing.assert_allclose(X[:3, 0], (np.arange(3) + 0.5 + 6) / 60.0)
+    np.testing.assert_allclose(X[3:6, 0], (np.arange(3) + 0.5 + 12) / 60.0)
+    # on x2 = x3 = 0 ZDT1 is on its true front f2 = 1 - sqrt(f1)
+    F = np.column_stack([study.archive_.values["f1"], study.archive_.values["f2"]])[infill]
+    np.testing.assert_allclose(F[:, 1], 1 - np.sqrt(F[:, 0]))
+
+
+class StopAt(Termination):
+    def __init__(self, budget, at):
+        super().__init__(budget)
+        self.at = at
+
+    def stop_reason(self, history):
+        return "enough" if history[-1]["n_true_evals"] >= self.at else None
+
+
+def test_a_custom_termination_stops_the_study_and_is_recorded():
+    res = DynamicStudy(zdt1, BOX, OBJ, termination=StopAt(40, 14), n_init=10, batch_size=2, vectorized=True,
+                       seed=0, **FAST).run()
+    assert res.extra["stop_reason"] == "enough"
+    assert res.n_evaluations == 14 and [h["n_true_evals"] for h in res.history] == [10, 12, 14]
+
+
+def test_hypervolume_stagnation_stops_when_the_gain_is_below_the_tolerance():
+    hist = [{"hypervolume": 1.0}, {"hypervolume": 1.5}, {"hypervolume": 1.5004}]
+    t = Termination(100, hv_patience=1, hv_rtol=1e-3)
+    assert t.stop_reason(hist[:2]) is None  # +50 %
+    assert t.stop_reason(hist) == "hv_stagnation"  # +0.027 % of 1.5
+    assert Termination(100, hv_patience=2).stop_reason(hist) is None  # +50 % over the last two
+    res = DynamicStudy(zdt1, BOX, OBJ, termination=Termination(40, hv_patience=1, hv_rtol=1e9), n_init=10,
+                       batch_size=2, vectorized=True, seed=0, **FAST).run()
+    assert res.extra["stop_reason"] == "hv_stagnation" and res.n_evaluations == 12
+    with pytest.raises(ConfigError, match="'hv_patience' parameter of DynamicStudy must be an int >= 1"):
+        DynamicStudy(zdt1, BOX, OBJ, termination=Termination(20, hv_patience=0), vectorized=True).run()
+
+
+def test_the_composed_study_is_the_convenience_study():
+    kw = dict(n_init=8, seed=5, ref_point=[1.1, 10.0])
+    a = DynamicStudy(zdt1, BOX, OBJ, budget=16, batch_size=4, vectorized=True, pop_size=20, n_gen=15, **kw).run()
+    b = DynamicStudy(StudyProblem(zdt1, BOX, OBJ, vectorized=True), infill=Infill(batch_size=4, pop_size=20, n_gen=15),
+                     termination=Termination(16), **kw).run()
+    np.testing.assert_array_equal(a.archive.X, b.archive.X)
+    np.testing.assert_array_equal(a.F, b.F)
+    assert [h["hypervolume"] for h in a.history] == [h["hypervolume"] for h in b.history]
+    s1 = StaticStudy(zdt1, BOX, OBJ, budget=20, n_verify=5, vectorized=True, seed=1, **FAST).run()
+    s2 = StaticStudy(StudyProblem(zdt1, BOX, OBJ, vectorized=True), infill=StaticInfill(n_verify=5, **FAST),
+                     budget=20, seed=1).run()
+    np.testing.assert_array_equal(s1.archive.X, s2.archive.X)
+    assert len(s2.extra["verification"]["X"]) == 5
+
+
+def test_a_custom_storage_receives_the_result(tmp_path):
+    class Keep:
+        def save(self, result, name):
+            self.got = (name, result.n_evaluations)
+            return {}
+
+    keep = Keep()
+    DynamicStudy(zdt1, BOX, OBJ, budget=12, n_init=10, vectorized=True, seed=0, storage=keep, name="k",
+                 **FAST).run()
+    assert keep.got == ("k", 12)
+    StaticStudy(zdt1, BOX, OBJ, budget=12, n_verify=2, vectorized=True, seed=0,
+                storage=StudyStorage(output_dir=tmp_path), **FAST).run()
+    assert json.loads((tmp_path / "result.json").read_text())["n_evaluations"] == 12
+
+
+@pytest.mark.parametrize("kw,match", [
+    (dict(infill=Infill(), batch_size=3), "got 'infill' and also batch_size"),
+    (dict(termination=Termination(20), budget=30), "got 'termination' and also budget"),
+    (dict(storage=StudyStorage(), output_dir="x"), "got 'storage' and also output_dir"),
+    (dict(batch_sise=3), "unknown keyword.*batch_sise.*batch_size"),
+    (dict(n_verify=3), "unknown keyword.*n_verify"),
+    (dict(g_kappa=-1.0), "'g_kappa' parameter of Infill must be a float >= 0"),
+    (dict(seed=-1), "'seed' parameter of DynamicStudy must be an int >= 0"),
+    (dict(pop_size=2), "'pop_size' parameter of Infill must be an int >= 4")])
+def test_conflicting_or_unknown_part_settings_raise_config_error(kw, match):
+    with pytest.raises(ConfigError, match=match):
+        DynamicStudy(zdt1, BOX, OBJ, vectorized=True, **kw).run()
+
+
+def test_static_study_rejects_dynamic_infill_settings():
+    with pytest.raises(ConfigError, match="unknown keyword.*batch_size.*n_verify"):
+        StaticStudy(zdt1, BOX, OBJ, batch_size=4)
+
+
+def raise_above(x):
+    if x[0] > 0.5:
+        raise ValueError("too far")
+    return zdt1_point(x)
+
+
+@pytest.mark.parametrize("vectorized", [False, True])
+def test_the_true_function_runs_through_any_evaluate_runner(vectorized):
+    space = DesignSpace.from_bounds(np.zeros(3), np.ones(3))
+    X = np.random.default_rng(0).random((7, 3))
+    f = zdt1 if vectorized else raise_above
+    with ProcessRunner(n_workers=2) as runner:
+        v_proc, e_proc = ExpensiveFunction(f, space, vectorized=vectorized, runner=runner)(X)
+    v_ser, e_ser = ExpensiveFunction(f, space, vectorized=vectorized, runner=SerialRunner())(X)
+    assert e_proc == e_ser
+    for k, v in zdt1(X).items():
+        ok = np.ones(7, bool) if vectorized else X[:, 0] <= 0.5
+        np.testing.assert_allclose(v_proc[k][ok], v[ok], rtol=0, atol=0)
+        np.testing.assert_array_equal(v_proc[k], v_ser[k])
+        assert np.isnan(v_proc[k][~ok]).all()
+    if not vectorized:
+        assert e_ser[int(np.argmax(X[:, 0]))] == "ValueError: too far"
+
+
+def test_a_failing_vectorised_call_fails_every_row_with_the_library_error():
+    def boom(X):
+        raise RuntimeError("solver diverged")
+
+    space = DesignSpace.from_bounds(np.zeros(2), np.ones(2))
+    values, errors = ExpensiveFunction(boom, space, vectorized=True)(np.full((3, 2), 0.5))
+    assert values == {} and errors == ["RuntimeError: solver diverged"] * 3
+    with pytest.raises(ConfigError, match="runner must be a surromiss.evaluate runner"):
+        ExpensiveFunction(zdt1, space, runner="processes")

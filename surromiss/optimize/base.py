@@ -1,23 +1,34 @@
-"""What the static and dynamic studies share: settings, DOE, fitting, NSGA-II on surrogates."""
+"""What the static and dynamic studies share: composition of the parts, DOE, fitting, records.
+
+A study composes a :class:`~surromiss.optimize.problem.StudyProblem` (function, design space,
+objectives and constraints), an infill strategy (:mod:`surromiss.optimize.infill`: which designs
+go to the true function), a :class:`~surromiss.optimize.termination.Termination` (budget of true
+evaluations, optional convergence tests) and a storage
+(:class:`~surromiss.optimize.history.StudyStorage`). The infill strategy sees the study through
+its public attributes and methods: ``problem_``, ``space_``, ``spec_``, ``archive_``,
+``surrogates_``, ``ref_point``, :meth:`unit_X`, :meth:`spent`, :meth:`lhs`, :meth:`seed_for`,
+:meth:`ref_point_min`, :meth:`evaluate`, :meth:`record`, :meth:`infill_errors`,
+:meth:`fit_surrogates`.
+"""
 
 from __future__ import annotations
 
+import inspect
 import logging
 import time
 
 import numpy as np
-from pymoo.algorithms.moo.nsga2 import NSGA2
-from pymoo.algorithms.moo.nsga3 import NSGA3
-from pymoo.algorithms.soo.nonconvex.ga import GA
-from pymoo.optimize import minimize
 from scipy.stats import qmc
 
 from surromiss.errors import ConfigError
-from surromiss.optimize.evaluation import Archive, ExpensiveFunction
-from surromiss.optimize.indicators import hypervolume, nondominated_mask, reference_directions
+from surromiss.optimize.evaluation import Archive
+from surromiss.optimize.history import StudyStorage
+from surromiss.optimize.indicators import hypervolume
 from surromiss.optimize.prior import prior_evaluations
-from surromiss.optimize.problems import SurrogateProblem, SurrogateSet, archive_arrays
-from surromiss.optimize.spec import DesignSpace, ProblemSpec, make_spec
+from surromiss.optimize.problem import StudyProblem
+from surromiss.optimize.problem import as_space as _space  # noqa: F401 - mapping.py imports it from here
+from surromiss.optimize.problems import SurrogateSet, archive_arrays
+from surromiss.optimize.termination import Termination
 
 log = logging.getLogger(__name__)
 
@@ -28,53 +39,73 @@ def _int(name, value, low, owner):
     return int(value)
 
 
-def _space(space) -> DesignSpace:
-    if isinstance(space, DesignSpace):
-        return space
-    try:
-        lower, upper = space
-    except (TypeError, ValueError):
-        raise ConfigError("'space' must be a DesignSpace or a pair (lower, upper) of bound arrays.") from None
-    return DesignSpace.from_bounds(lower, upper)
+def _either(owner, name, given, convenience):
+    """``given`` (a part object) unless convenience keywords for it were also given."""
+    if given is not None and convenience:
+        raise ConfigError(f"{owner} got '{name}' and also {', '.join(sorted(convenience))}: give these "
+                          f"settings to the {name} object, or the keywords without it.")
+    return given
 
 
 class StudyBase:
     """Shared machinery; see :class:`~surromiss.optimize.DynamicStudy` for the parameters."""
 
     _owner = "Study"
+    _infill_class = None
+    _default_budget = 200
 
-    def __init__(self, function, space, objectives, constraints=(), *, budget=200, n_init=None,
-                 surrogate=None, classifier=None, runner=None, vectorized=False, as_dict=False,
-                 pop_size=100, n_gen=60, ref_point=None, seed=None, repository=None, output_dir=None,
-                 name="study", initial=None, links=None):
-        self.function, self.space, self.objectives, self.constraints = function, space, objectives, constraints
-        self.budget, self.n_init, self.surrogate, self.classifier = budget, n_init, surrogate, classifier
-        self.runner, self.vectorized, self.as_dict = runner, vectorized, as_dict
-        self.pop_size, self.n_gen, self.ref_point, self.seed = pop_size, n_gen, ref_point, seed
-        self.repository, self.output_dir, self.name = repository, output_dir, name
-        self.initial, self.links = initial, links
+    def __init__(self, problem, space=None, objectives=None, constraints=(), *, infill=None, termination=None,
+                 storage=None, budget=None, n_init=None, initial=None, surrogate=None, classifier=None,
+                 runner=None, vectorized=False, as_dict=False, ref_point=None, seed=None, tol=None, name="study",
+                 repository=None, output_dir=None, links=None, **infill_params):
+        o = self._owner
+        if isinstance(problem, StudyProblem):
+            if space is not None or objectives is not None:
+                raise ConfigError(f"{o} got a StudyProblem and also 'space'/'objectives': give them to the problem.")
+            self.problem = problem
+        else:
+            if objectives is None:
+                raise ConfigError(f"{o} needs the objectives (a StudyProblem, or function, space, objectives).")
+            self.problem = StudyProblem(problem, space, objectives, constraints, vectorized=vectorized,
+                                        as_dict=as_dict)
+        allowed = set(inspect.signature(self._infill_class.__init__).parameters) - {"self"}
+        unknown = set(infill_params) - allowed
+        if unknown:
+            raise ConfigError(f"{o} got unknown keyword(s) {', '.join(sorted(unknown))}; the infill settings "
+                              f"of {self._infill_class.__name__} are {', '.join(sorted(allowed))}.")
+        self.infill = _either(o, "infill", infill, infill_params) or self._infill_class(**infill_params)
+        stop = {k for k, v in (("budget", budget), ("tol", tol)) if v is not None}
+        self.termination = _either(o, "termination", termination, stop) or Termination(
+            self._default_budget if budget is None else budget, tol=tol)
+        places = {k for k, v in (("repository", repository), ("output_dir", output_dir), ("links", links))
+                  if v is not None}
+        self.storage = _either(o, "storage", storage, places) or StudyStorage(repository, output_dir, links)
+        self.n_init, self.initial, self.surrogate, self.classifier = n_init, initial, surrogate, classifier
+        self.runner, self.ref_point, self.seed, self.name = runner, ref_point, seed, name
 
     # ---- set-up -------------------------------------------------------------------------
     def _setup(self):
         o = self._owner
-        self.space_ = _space(self.space)
-        self.spec_ = self.objectives if isinstance(self.objectives, ProblemSpec) else make_spec(
-            self.objectives, self.constraints)
+        self.problem_ = self.problem
+        self.space_, self.spec_ = self.problem.space, self.problem.spec
         d = self.space_.n_var
-        self.budget_ = _int("budget", self.budget, 2, o)
+        self.termination_ = self.termination
+        if hasattr(self.termination_, "validate"):
+            self.termination_.validate(o)
+        self.budget_ = _int("budget", getattr(self.termination_, "budget", None), 2, o)
+        if self.seed is not None and (isinstance(self.seed, bool) or not isinstance(self.seed, (int, np.integer))
+                                      or self.seed < 0):
+            raise ConfigError(f"The 'seed' parameter of {o} must be an int >= 0 or None, got {self.seed!r}.")
+        self.seed_ = int(np.random.SeedSequence().entropy % 2 ** 31) if self.seed is None else int(self.seed)
+        self.infill_ = self.infill
+        self.infill_.setup(self)
         if self.initial is not None:  # prior evaluations replace the study's own first design
             self.n_init_ = _int("n_init", 0 if self.n_init is None else self.n_init, 0, o)
         else:
             self.n_init_ = _int("n_init", self.n_init if self.n_init is not None else self._default_n_init(d), 2, o)
         if self.n_init_ > self.budget_:
             raise ConfigError(f"The 'n_init' parameter of {o} ({self.n_init_}) exceeds the budget ({self.budget_}).")
-        self.pop_size_ = _int("pop_size", self.pop_size, 4, o)
-        self.n_gen_ = _int("n_gen", self.n_gen, 1, o)
-        if self.seed is not None and not isinstance(self.seed, (int, np.integer)):
-            raise ConfigError(f"The 'seed' parameter of {o} must be an int or None, got {self.seed!r}.")
-        self.rng_ = np.random.default_rng(self.seed)
-        self.fun_ = ExpensiveFunction(self.function, self.space_, vectorized=self.vectorized,
-                                      as_dict=self.as_dict, runner=self.runner)
+        self.fun_ = self.problem.expensive(self.runner)
         self.archive_ = Archive(d)
         self.n_prior_ = 0
         if self.initial is not None:
@@ -87,20 +118,22 @@ class StudyBase:
         self.t0_ = time.perf_counter()
 
     def _default_n_init(self, d):
-        return min(max(2 * d + 2, 10), self.budget if isinstance(self.budget, int) else 10)
+        return min(max(2 * d + 2, 10), self.budget_)
 
-    def _seed(self, k):
-        return None if self.seed is None else int(self.seed) * 1009 + k
+    def seed_for(self, k):
+        """The seed of the study's ``k``-th random stream (a pure function of ``seed`` and ``k``)."""
+        return self.seed_ * 1009 + k
 
     # ---- evaluations ----------------------------------------------------------------------
-    def _spent(self):
+    def spent(self):
         """True evaluations made by this study (prior ones are not counted in the budget)."""
         return len(self.archive_) - self.n_prior_
 
-    def _evaluate(self, U, source, iteration, pred=None):
-        """Evaluate unit-cube designs ``U`` on the true function and record them."""
+    def evaluate(self, U, source, iteration, pred=None, at_most=None):
+        """Evaluate unit-cube designs ``U`` (the first ``at_most``) on the true function and record
+        them; return how many (the budget is never exceeded)."""
         U = np.atleast_2d(U)
-        room = self.budget_ - self._spent()
+        room = self.budget_ - self.spent() if at_most is None else min(at_most, self.budget_ - self.spent())
         if len(U) > room:  # the budget is a hard cap
             U = U[:room]
             pred = None if pred is None else (pred[0][:room], pred[1][:room])
@@ -112,50 +145,24 @@ class StudyBase:
         self.archive_.add(X, values, errors, source, iteration, pred_F=pf, pred_std=ps, n_obj=self.spec_.n_obj)
         return len(U)
 
-    def _lhs(self, n, k=0):
-        return qmc.LatinHypercube(d=self.space_.n_var, seed=self._seed(1000 + k)).random(n)
+    def lhs(self, n, k=0):
+        """A Latin hypercube of ``n`` points in the unit cube, from the study's stream ``1000 + k``."""
+        return qmc.LatinHypercube(d=self.space_.n_var, seed=self.seed_for(1000 + k)).random(n)
 
-    def _U(self):
+    def unit_X(self):
+        """The archive's designs in the unit cube."""
         return self.space_.to_unit(self.archive_.X)
 
-    def _fit(self):
-        self.surrogates_.fit(self._U(), self.archive_)
+    def fit_surrogates(self):
+        self.surrogates_.fit(self.unit_X(), self.archive_)
 
-    # ---- surrogate optimisation ---------------------------------------------------------------
-    def _nsga_on_surrogates(self, iteration, kappa=0.0, g_kappa=0.0, nsga3=False):
-        """Run NSGA-II (GA for one objective) on the surrogates; return the final population (unit).
-
-        With ``nsga3=True`` and 3 or more objectives, NSGA-III on a Das-Dennis lattice of at most
-        ``pop_size`` directions is used instead, so that the population spreads along the front.
-        """
-        problem = SurrogateProblem(self.surrogates_, self.space_, kappa=kappa, g_kappa=g_kappa)
-        F, _, valid, _ = archive_arrays(self.spec_, self.archive_)
-        X0 = self.archive_.X[valid]
-        if len(X0):
-            X0 = X0[nondominated_mask(F[valid])][: self.pop_size_ // 2]
-        n_rest = self.pop_size_ - len(X0)
-        prev = getattr(self, "last_pop_", None)
-        if prev is not None and len(prev):  # warm start: the previous surrogate front goes on
-            rest = self.space_.from_unit(prev[np.random.default_rng(self._seed(iteration)).permutation(len(prev))[:n_rest]])
-            if len(rest) < n_rest:
-                rest = np.vstack([rest, self.space_.from_unit(self._lhs(n_rest - len(rest), k=iteration))])
-        else:
-            rest = self.space_.from_unit(self._lhs(n_rest, k=iteration))
-        sampling = np.vstack([X0, rest]) if len(X0) else rest
-        m = self.spec_.n_obj
-        if nsga3 and m >= 3:
-            algo = NSGA3(ref_dirs=reference_directions(m, self.pop_size_), pop_size=self.pop_size_,
-                         sampling=sampling, eliminate_duplicates=False)
-        else:
-            algo = (GA if m == 1 else NSGA2)(pop_size=self.pop_size_, sampling=sampling, eliminate_duplicates=False)
-        res = minimize(problem, algo, ("n_gen", self.n_gen_), seed=self._seed(iteration), verbose=False,
-                       save_history=False)
-        U = self.space_.to_unit(np.clip(res.pop.get("X"), self.space_.xl, self.space_.xu))
-        self.last_pop_ = U
-        return U
+    def _initial_design(self):
+        self.evaluate(self.lhs(self.n_init_), "doe", 0)
+        self.record(0, len(self.archive_))
 
     # ---- history ------------------------------------------------------------------------------
-    def _ref_point(self):
+    def ref_point_min(self):
+        """The hypervolume's reference point (minimised sign): the user's, else of the verified front."""
         if getattr(self, "ref_point_", None) is not None:
             return self.ref_point_
         if self.ref_point is not None:
@@ -172,17 +179,20 @@ class StudyBase:
         self.ref_point_ = hi + 0.1 * np.where(hi > lo, hi - lo, 1.0)
         return self.ref_point_
 
-    def _verified_hv(self, n=None):
+    def _signed_ref(self):
+        ref = self.ref_point_min()
+        return None if ref is None else np.array([o.from_min(r) for o, r in zip(self.spec_.objectives, ref)])
+
+    def _verified_hv(self):
         F, _, valid, _ = archive_arrays(self.spec_, self.archive_)
-        if n is not None:
-            F, valid = F[:n], valid[:n]
-        ref = self._ref_point()
+        ref = self.ref_point_min()
         if ref is None or not valid.any():
             return 0.0
         return hypervolume(F[valid], ref)
 
-    def _record(self, iteration, n_new, infill_err=None, **more):
-        rec = {"iteration": int(iteration), "n_true_evals": self._spent(), "n_prior": self.n_prior_,
+    def record(self, iteration, n_new, infill_err=None, **more):
+        """Append the record of an iteration to ``history_``; return it."""
+        rec = {"iteration": int(iteration), "n_true_evals": self.spent(), "n_prior": self.n_prior_,
                "n_new": int(n_new),
                "n_failed": int(self.archive_.failed().sum()),
                "hypervolume": self._verified_hv(), "elapsed_s": time.perf_counter() - self.t0_}
@@ -194,7 +204,7 @@ class StudyBase:
                  rec["hypervolume"])
         return rec
 
-    def _infill_errors(self, start):
+    def infill_errors(self, start):
         """Errors of the predictions made for the rows ``start:`` (normalised by the output range)."""
         F, _, _, _ = archive_arrays(self.spec_, self.archive_)
         pred = self.archive_.pred_F[start:]
@@ -210,6 +220,4 @@ class StudyBase:
                 "infill_rel_error_mean": float((err / span).mean())}
 
     def _save(self, result):
-        from surromiss.optimize.history import save_study
-
-        save_study(result, name=self.name, repository=self.repository, output_dir=self.output_dir, links=self.links)
+        self.storage.save(result, self.name)

@@ -1,9 +1,9 @@
-"""True (expensive) evaluations: the function wrapper, the default runner and the archive.
+"""True (expensive) evaluations: the function wrapper and the archive.
 
 The expensive function is either vectorised, ``f(X) -> dict of (n,) arrays``, or element-wise,
-``f(x) -> dict[str, float]`` (``f(x, case)`` for multi-case studies), evaluated through a
-runner: ``runner(f, items) -> list of results`` each with ``.value`` or ``.error``
-(:mod:`surromiss.evaluate`'s runners follow this; :class:`SerialRunner` here is the fallback).
+``f(x) -> dict[str, float]`` (``f(x, case=k)`` for multi-case studies). It is evaluated through
+any :mod:`surromiss.evaluate` runner (``runner(f, items) -> list[Result]``: serial, local
+processes, Dask): element-wise, one item per design; vectorised, one item holding the batch.
 A failed evaluation (exception, non-dict, NaN) is an outcome: its outputs are NaN and it is
 recorded as failed, never raised.
 """
@@ -16,51 +16,10 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from surromiss.errors import ConfigError
+from surromiss.evaluate import SerialRunner
+from surromiss.evaluate.calls import DesignCall
 
 log = logging.getLogger(__name__)
-
-
-@dataclass
-class Outcome:
-    """Result of one evaluation: ``value`` (dict) or ``error`` (str)."""
-
-    value: object = None
-    error: str | None = None
-
-
-class SerialRunner:
-    """Evaluate items one after the other in this process (the default runner)."""
-
-    def __call__(self, f, items):
-        out = []
-        for item in items:
-            try:
-                out.append(Outcome(value=f(item)))
-            except Exception as exc:  # an infeasible or crashing design is an outcome
-                log.debug("evaluation failed: %s", exc)
-                out.append(Outcome(error=f"{type(exc).__name__}: {exc}"))
-        return out
-
-
-def default_runner():
-    """:class:`surromiss.evaluate.SerialRunner` when it exists, else :class:`SerialRunner`."""
-    try:
-        from surromiss.evaluate import SerialRunner as _Runner  # noqa: WPS433
-
-        return _Runner()
-    except Exception:  # not written yet, or a different signature
-        return SerialRunner()
-
-
-class PointCall:
-    """Picklable call of an element-wise function on one design vector."""
-
-    def __init__(self, func, names, as_dict=False, case=None):
-        self.func, self.names, self.as_dict, self.case = func, tuple(names), as_dict, case
-
-    def __call__(self, x):
-        arg = {n: float(v) for n, v in zip(self.names, x)} if self.as_dict else np.asarray(x, dtype=float)
-        return self.func(arg) if self.case is None else self.func(arg, self.case)
 
 
 class ExpensiveFunction:
@@ -69,20 +28,24 @@ class ExpensiveFunction:
     Parameters
     ----------
     func : callable
-        ``f(X) -> dict of arrays`` if ``vectorized`` else ``f(x) -> dict`` (``f(x, case)`` with cases).
+        ``f(X) -> dict of arrays`` if ``vectorized`` else ``f(x) -> dict`` (``f(x, case=k)`` with cases).
     space : DesignSpace
     vectorized : bool, default False
     as_dict : bool, default False
         Element-wise calls receive ``{name: value}`` instead of an array.
-    runner : callable or None
-        ``runner(f, items) -> results``; ``None`` uses :func:`default_runner`.
+    runner : surromiss.evaluate.Runner or callable or None
+        ``runner(f, items) -> list of Result`` (each with ``.value`` or ``.error``); ``None`` uses
+        :class:`surromiss.evaluate.SerialRunner`.
     """
 
     def __init__(self, func, space, vectorized=False, as_dict=False, runner=None):
         if not callable(func):
             raise ConfigError(f"the expensive function must be callable, got {type(func).__name__}.")
+        if runner is not None and not callable(runner):
+            raise ConfigError(f"the runner must be a surromiss.evaluate runner (callable as runner(f, items)), "
+                              f"got {type(runner).__name__}.")
         self.func, self.space, self.vectorized, self.as_dict = func, space, bool(vectorized), bool(as_dict)
-        self.runner = runner if runner is not None else default_runner()
+        self.runner = runner if runner is not None else SerialRunner()
         self.n_calls = 0
 
     def __call__(self, X, case=None):
@@ -92,37 +55,61 @@ class ExpensiveFunction:
         self.n_calls += n
         if n == 0:
             return {}, []
+        call = DesignCall(self.func, self.space.names, case is not None,
+                          as_dict=self.as_dict and not self.vectorized)
         if self.vectorized:
-            try:
-                raw = self.func(X) if case is None else self.func(X, case)
-                outcomes = [Outcome(value={k: np.asarray(v, dtype=float).reshape(-1)[i] for k, v in raw.items()})
-                            for i in range(n)]
-            except Exception as exc:
-                outcomes = [Outcome(error=f"{type(exc).__name__}: {exc}") for _ in range(n)]
+            results = list(self.runner(call, [{"x": X, "case": case}]))
+            _check_count(results, 1)
+            records, errors = _rows(results[0], n)
         else:
-            call = PointCall(self.func, self.space.names, self.as_dict, case)
-            outcomes = list(self.runner(call, [x for x in X]))
-        return _collect(outcomes, n)
+            results = list(self.runner(call, [{"x": x.tolist(), "case": case} for x in X]))
+            _check_count(results, n)
+            records = [getattr(r, "value", None) for r in results]
+            errors = [_message(getattr(r, "error", None)) for r in results]
+        return _collect(records, errors)
 
 
-def _collect(outcomes, n):
-    if len(outcomes) != n:
-        raise ConfigError(f"the runner returned {len(outcomes)} results for {n} designs.")
+def _message(error):
+    """An evaluation error (a runner's :class:`~surromiss.evaluate.ErrorInfo`, or text) as text."""
+    if error is None:
+        return None
+    if hasattr(error, "type") and hasattr(error, "message"):
+        return f"{error.type}: {error.message}"
+    return str(error)
+
+
+def _check_count(results, n):
+    if len(results) != n:
+        raise ConfigError(f"the runner returned {len(results)} results for {n} items.")
+
+
+def _rows(result, n):
+    """Split the result of one vectorised call into ``n`` per-design records."""
+    err = _message(getattr(result, "error", None))
+    raw = getattr(result, "value", None)
+    if err is None:
+        try:
+            return [{k: np.asarray(v, dtype=float).reshape(-1)[i] for k, v in raw.items()} for i in range(n)], \
+                [None] * n
+        except Exception as exc:  # a malformed return value fails the whole batch
+            err = f"{type(exc).__name__}: {exc}"
+    return [None] * n, [err] * n
+
+
+def _collect(records, errors):
+    n = len(records)
+    errors = list(errors)
     names = {}
-    errors = []
-    for res in outcomes:
-        err = getattr(res, "error", None)
-        val = getattr(res, "value", None)
-        if err is None and not isinstance(val, dict):
-            err = f"the function returned {type(val).__name__}, expected a dict of outputs"
-        errors.append(None if err is None else str(err))
-        if err is None:
+    for i, val in enumerate(records):
+        if errors[i] is None and not isinstance(val, dict):
+            errors[i] = f"the function returned {type(val).__name__}, expected a dict of outputs"
+        if errors[i] is None:
             for k in val:
                 names.setdefault(k, None)
     values = {k: np.full(n, np.nan) for k in names}
-    for i, res in enumerate(outcomes):
+    for i, val in enumerate(records):
         if errors[i] is None:
-            for k, v in res.value.items():
+            for k, v in val.items():
                 try:
                     values[k][i] = float(v)
                 except (TypeError, ValueError):

@@ -1,4 +1,4 @@
-"""Saving a study: through a repository when one is given, else as JSON files in a folder.
+"""Saving a study (:class:`StudyStorage`): through a repository when one is given, else as JSON files in a folder.
 
 A repository is used through ``save_study(name, files, meta=...)`` (the interface of
 :class:`surromiss.repository.Repository`): the files are ``result.json``
@@ -45,3 +45,27 @@ def save_study(result, name="study", repository=None, output_dir=None, links=Non
                                              {"name": name, "history": result.history})
     result.extra["saved"] = {k: (v if isinstance(v, dict) else str(v)) for k, v in saved.items()}
     return saved
+
+
+class StudyStorage:
+    """Where a study's result and history go: a repository, a folder, both or nowhere.
+
+    Any object with ``save(result, name) -> dict`` can replace it in a study.
+
+    Parameters
+    ----------
+    repository : Repository or None
+        Saved with ``repository.save_study`` (content-addressed, with ``links`` as parents).
+    output_dir : str or path or None
+        ``result.json`` and ``history.json`` written there (atomically).
+    links : dict or None
+        Catalog ids the study derives from (``mission_id``, ``sample_set_id``, ...).
+    """
+
+    def __init__(self, repository=None, output_dir=None, links=None):
+        self.repository, self.output_dir, self.links = repository, output_dir, links
+
+    def save(self, result, name="study"):
+        """Save ``result``; return where it went (see :func:`save_study`)."""
+        return save_study(result, name=name, repository=self.repository, output_dir=self.output_dir,
+                          links=self.links)

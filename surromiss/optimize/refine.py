@@ -24,14 +24,14 @@ def _best(study):
     if not valid.any():
         return None, None
     i = np.flatnonzero(valid)[np.argmin(F[valid, 0])]
-    return study._U()[i], float(F[i, 0])
+    return study.unit_X()[i], float(F[i, 0])
 
 
 def trust_region_refine(study, iteration, radius=0.1, eta=0.1, min_radius=1e-4):
     """Spend the rest of ``study``'s budget on trust-region SQP steps; return the step records."""
     steps = []
     sur = study.surrogates_
-    while study._spent() < study.budget_:
+    while study.spent() < study.budget_:
         u0, f0 = _best(study)
         if u0 is None or radius < min_radius:
             break
@@ -55,7 +55,7 @@ def trust_region_refine(study, iteration, radius=0.1, eta=0.1, min_radius=1e-4):
             continue
         p = sur.predict(u1[None, :])
         start = len(study.archive_)
-        study._evaluate(u1[None, :], "refine", iteration, pred=(p["F"], p["F_std"]))
+        study.evaluate(u1[None, :], "refine", iteration, pred=(p["F"], p["F_std"]))
         F, _, valid, _ = archive_arrays(study.spec_, study.archive_)
         actual = f0 - F[start, 0] if valid[start] else -np.inf
         rho = actual / predicted
@@ -66,8 +66,7 @@ def trust_region_refine(study, iteration, radius=0.1, eta=0.1, min_radius=1e-4):
             radius *= 0.25
         steps.append({"radius": radius, "rho": float(rho) if np.isfinite(rho) else None, "accepted": accepted,
                       "f_true": float(F[start, 0]), "f_pred": float(m1)})
-        study._record(iteration, 1, study._infill_errors(start), sqp_rho=steps[-1]["rho"], sqp_accepted=accepted)
+        study.record(iteration, 1, study.infill_errors(start), sqp_rho=steps[-1]["rho"], sqp_accepted=accepted)
         iteration += 1
-        study._fit()
-    study.refine_steps_ = steps
+        study.fit_surrogates()
     return steps

@@ -1,0 +1,352 @@
+"""Infill strategies: which designs a study sends to the true function (pymoo's *algorithm*).
+
+The interface (:class:`InfillStrategy`) is small: ``setup(study)`` before the study starts
+(validate the settings, reset the state), ``reserve(study)`` evaluations kept for the end,
+``propose(study, iteration, q) -> (U, (mu, std))``: at most ``q`` designs in the unit cube with
+the surrogate's predicted objectives (minimised sign) and their standard deviations, and
+``finish(study, iteration)`` after the loop, to spend the reserve. The study is seen through
+its public attributes (see :mod:`surromiss.optimize.base`). :class:`Infill` is the dynamic
+study's default, :class:`StaticInfill` the static study's single batch.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from pymoo.algorithms.moo.nsga2 import NSGA2
+from pymoo.algorithms.moo.nsga3 import NSGA3
+from pymoo.algorithms.soo.nonconvex.ga import GA
+from pymoo.optimize import minimize
+from scipy.stats import norm
+
+from surromiss.errors import ConfigError
+from surromiss.optimize.base import _int
+from surromiss.optimize.indicators import (greedy_hvi, min_distance, nondominated_mask, objective_floors,
+                                           reference_directions, spread_pick)
+from surromiss.optimize.polish import polish_candidates
+from surromiss.optimize.problems import SurrogateProblem, archive_arrays
+
+
+def _float(name, value, owner):
+    if not isinstance(value, (int, float)) or isinstance(value, bool) or not np.isfinite(value) or value < 0:
+        raise ConfigError(f"The '{name}' parameter of {owner} must be a float >= 0, got {value!r}.")
+    return float(value)
+
+
+class InfillStrategy:
+    """Base of the infill strategies; subclasses implement :meth:`propose`.
+
+    Parameters
+    ----------
+    batch_size : int, default 5
+        Designs per iteration (the surrogates are refitted after each batch).
+    """
+
+    def __init__(self, batch_size=5):
+        self.batch_size = batch_size
+
+    def setup(self, study):
+        """Validate the settings for ``study`` and reset the state of a previous run."""
+        self.batch_size_ = _int("batch_size", self.batch_size, 1, type(self).__name__)
+
+    def reserve(self, study):
+        """True evaluations kept for :meth:`finish` (0 by default)."""
+        return 0
+
+    def propose(self, study, iteration, q):
+        """``(U, (mu, std))``: at most ``q`` unit-cube designs and their predicted objectives."""
+        raise NotImplementedError
+
+    def finish(self, study, iteration):
+        """Spend the reserve after the infill loop (nothing by default)."""
+
+
+class _SurrogateSearch(InfillStrategy):
+    """NSGA-II (GA for one objective, NSGA-III on request) on the surrogates, warm-started."""
+
+    def __init__(self, batch_size=5, pop_size=100, n_gen=60):
+        super().__init__(batch_size)
+        self.pop_size, self.n_gen = pop_size, n_gen
+
+    def setup(self, study):
+        super().setup(study)
+        o = type(self).__name__
+        self.pop_size_ = _int("pop_size", self.pop_size, 4, o)
+        self.n_gen_ = _int("n_gen", self.n_gen, 1, o)
+        self.last_pop_ = None
+
+    def candidates(self, study, iteration, kappa=0.0, g_kappa=0.0, nsga3=False):
+        """Final population (unit cube) of the surrogate optimiser.
+
+        With ``nsga3=True`` and 3 or more objectives, NSGA-III on a Das-Dennis lattice of at most
+        ``pop_size`` directions is used instead, so that the population spreads along the front.
+        """
+        space, spec, archive = study.space_, study.spec_, study.archive_
+        problem = SurrogateProblem(study.surrogates_, space, kappa=kappa, g_kappa=g_kappa)
+        F, _, valid, _ = archive_arrays(spec, archive)
+        X0 = archive.X[valid]
+        if len(X0):
+            X0 = X0[nondominated_mask(F[valid])][: self.pop_size_ // 2]
+        n_rest = self.pop_size_ - len(X0)
+        prev = self.last_pop_
+        if prev is not None and len(prev):  # warm start: the previous surrogate front goes on
+            order = np.random.default_rng(study.seed_for(iteration)).permutation(len(prev))
+            rest = space.from_unit(prev[order[:n_rest]])
+            if len(rest) < n_rest:
+                rest = np.vstack([rest, space.from_unit(study.lhs(n_rest - len(rest), k=iteration))])
+        else:
+            rest = space.from_unit(study.lhs(n_rest, k=iteration))
+        sampling = np.vstack([X0, rest]) if len(X0) else rest
+        m = spec.n_obj
+        if nsga3 and m >= 3:
+            algo = NSGA3(ref_dirs=reference_directions(m, self.pop_size_), pop_size=self.pop_size_,
+                         sampling=sampling, eliminate_duplicates=False)
+        else:
+            algo = (GA if m == 1 else NSGA2)(pop_size=self.pop_size_, sampling=sampling, eliminate_duplicates=False)
+        res = minimize(problem, algo, ("n_gen", self.n_gen_), seed=study.seed_for(iteration), verbose=False,
+                       save_history=False)
+        U = space.to_unit(np.clip(res.pop.get("X"), space.xl, space.xu))
+        self.last_pop_ = U
+        return U
+
+
+class Infill(_SurrogateSearch):
+    """The dynamic study's infill: hypervolume improvement of the surrogates' predictions.
+
+    Each iteration: NSGA-II on the surrogates; the candidates polished along their rays towards
+    the surrogate front; a batch picked by hypervolume improvement (of the means for
+    exploitation, of the lower confidence bounds ``mean - kappa * std`` for exploration;
+    predictions clipped at the objectives' floors), weighted by the probability of feasibility
+    and at a minimum distance from the samples, optionally part of the batch on reference
+    directions the verified front does not cover yet (then from NSGA-III candidates).
+
+    Parameters
+    ----------
+    batch_size : int, default 5
+        Infill points per iteration (the surrogates are refitted after each batch). DTLZ2,
+        budget 100, reference point given, polishing on: 0.881 with 5, 0.860 with 10 (bench_sbo.py).
+    n_exploit : int or None
+        How many of them are picked by hypervolume improvement of the predicted means (default
+        ``max(1, batch_size - 2)`` with 1 or 2 objectives, ``batch_size`` with 3 or more; the
+        others go to reference directions or the lower confidence bound). With two objectives
+        all 5 of 5 by the means left C2DTLZ2 without the ends of its front on some seeds (0.754,
+        one seed 0.29), 3 of 5 gave 0.985; on DTLZ2 (3 objectives, budget 100, 6 seeds) all 5 of
+        5 gave 0.893, 4 + 1 spread 0.886, 3 + 1 spread + 1 bound 0.873, 3 + 2 spread 0.878.
+    kappa : float, default 2.0
+        Lower confidence bound ``mean - kappa * std`` for the other picks, and for all of them
+        once the means promise no improvement.
+    min_dist : float, default 1e-3
+        Minimum distance (unit cube) of an infill point to every other sample.
+    g_kappa : float, default 1.0
+        Candidates are searched under optimistic constraints ``mean - g_kappa * std <= 0`` (regions
+        whose feasibility is uncertain stay open); the probability of feasibility then weighs them.
+    n_spread : int or None
+        How many infill points per iteration go to the reference directions (Das-Dennis lattice of
+        about half the evaluations made so far, from the front's ideal point) that the verified front
+        does not cover yet, one per direction, nearest to the predicted front (default 0); the others
+        are picked by hypervolume improvement. When > 0 (and 3+ objectives), the candidates come
+        from NSGA-III rather than NSGA-II. DTLZ2 hypervolume ratio, budget 100: before polishing
+        and floors 0.814 without, 0.840 with ``batch_size // 2``; with them, 0.893 without and
+        0.878 with 2 of 5 (benchmarks/bench_sbo.py).
+    polish : bool, default True
+        With 2 or more objectives, the surrogate-optimiser's candidates are also polished along
+        their rays towards the surrogate front (:func:`~surromiss.optimize.polish.polish_candidates`)
+        and both versions compete for the infill. DTLZ2, budget 100: 0.872 without, 0.881 with.
+    local_sigma : float, default 0.0
+        If > 0, Gaussian perturbations of the verified front's designs join the candidates.
+    refine : bool, default True
+        Single-objective studies end with trust-region SQP steps on the surrogate
+        (:func:`~surromiss.optimize.refine.trust_region_refine`), on up to 10 evaluations kept.
+    pop_size, n_gen : int, default 100, 60
+        NSGA-II settings on the surrogates.
+
+    Attributes
+    ----------
+    n_exploit_, n_spread_ : int
+        The resolved counts.
+    ref_dirs_ : array
+        Reference directions of the last spread pick (only with ``n_spread > 0``).
+    refine_steps_ : list of dict
+        Trust-region steps of the final refinement.
+    """
+
+    def __init__(self, batch_size=5, n_exploit=None, kappa=2.0, min_dist=1e-3, g_kappa=1.0, n_spread=None,
+                 polish=True, local_sigma=0.0, refine=True, pop_size=100, n_gen=60):
+        super().__init__(batch_size, pop_size, n_gen)
+        self.n_exploit, self.kappa, self.min_dist, self.g_kappa = n_exploit, kappa, min_dist, g_kappa
+        self.n_spread, self.polish, self.local_sigma, self.refine = n_spread, polish, local_sigma, refine
+
+    def setup(self, study):
+        super().setup(study)
+        o = type(self).__name__
+        many = study.spec_.n_obj >= 3
+        if self.n_exploit is None:
+            self.n_exploit_ = self.batch_size_ if many else max(1, self.batch_size_ - 2)
+        else:
+            self.n_exploit_ = _int("n_exploit", self.n_exploit, 0, o)
+        self.n_spread_ = 0 if self.n_spread is None else _int("n_spread", self.n_spread, 0, o)
+        for key in ("kappa", "min_dist", "g_kappa", "local_sigma"):
+            _float(key, getattr(self, key), o)
+        for attr in ("ref_dirs_", "refine_steps_"):
+            self.__dict__.pop(attr, None)
+
+    def reserve(self, study):
+        if study.spec_.n_obj != 1 or not self.refine:
+            return 0
+        return int(min(10, max(0, (study.budget_ - study.n_init_) // 5)))
+
+    def finish(self, study, iteration):
+        if self.reserve(study):
+            from surromiss.optimize.refine import trust_region_refine
+
+            self.refine_steps_ = trust_region_refine(study, iteration)
+            study.fit_surrogates()
+
+    def propose(self, study, iteration, q):
+        spec, sur = study.spec_, study.surrogates_
+        U_cand = self.candidates(study, iteration, g_kappa=self.g_kappa, nsga3=self.n_spread_ > 0)
+        if self.local_sigma:
+            U_cand = np.vstack([U_cand, self._local_candidates(study, iteration)])
+        F, _, valid, _ = archive_arrays(spec, study.archive_)
+        if valid.any():
+            front = F[valid][nondominated_mask(F[valid])]
+        else:  # nothing feasible yet: aim at feasibility, measured from the best objectives seen
+            front = np.full((1, F.shape[1]), np.inf)
+        Fin = F[np.all(np.isfinite(F), axis=1)]
+        lo = front.min(axis=0) if np.isfinite(front).all() else Fin.min(axis=0)
+        # without a reference point the box is set by everything seen, not by the front alone: a
+        # front that covers a corner of the objective space must still gain by growing towards the
+        # other corners (infeasible samples included: they tell how wide the objective space is)
+        hi = Fin.max(axis=0)
+        if study.ref_point is not None:  # the user's reference point bounds the box the infill improves
+            hi = lo + (study.ref_point_min() - lo) / 1.1
+        span = np.where(hi - lo > 1e-12, hi - lo, np.maximum(np.abs(hi), 1.0))
+        if self.polish and spec.n_obj > 1:
+            U_pol, improved = polish_candidates(sur, U_cand, ideal=lo, span=span, g_kappa=self.g_kappa)
+            U_cand = np.vstack([U_cand, U_pol[improved]])
+        p = sur.predict(U_cand)
+        mu, sd = p["F"], p["F_std"]
+        U_all = study.unit_X()
+        mu = np.maximum(mu, objective_floors(F, U_all))  # an overshoot below a floor is no gain
+        scale = lambda A: (A - lo) / span  # noqa: E731
+        ref = np.full(F.shape[1], 1.1)
+        pof = probability_of_feasibility(p)
+        front_n = scale(front) if np.isfinite(front).all() else np.zeros((0, F.shape[1]))
+        n_spread = min(self.n_spread_, q) if spec.n_obj > 1 and np.isfinite(front).all() else 0
+        picked = greedy_hvi(scale(mu), front_n, ref, min(self.n_exploit_, q - n_spread), weights=pof,
+                            X_cand=U_cand, X_taken=U_all, min_dist=self.min_dist)
+        if n_spread:
+            picked += self._spread_picks(study, mu, pof, U_cand, picked, front, lo, n_spread)
+        if len(picked) < q and self.kappa > 0:
+            lcb = mu - self.kappa * sd
+            taken = np.vstack([U_all, U_cand[picked]]) if picked else U_all
+            believed = np.vstack([front_n, scale(mu[picked])]) if picked else front_n
+            believed = believed[nondominated_mask(believed)] if len(believed) else believed
+            cand = np.setdiff1d(np.arange(len(U_cand)), picked)
+            more = greedy_hvi(scale(lcb[cand]), believed, ref, q - len(picked), weights=pof[cand],
+                              X_cand=U_cand[cand], X_taken=taken, min_dist=self.min_dist)
+            picked += [int(cand[i]) for i in more]
+        U_new = U_cand[picked] if picked else np.zeros((0, study.space_.n_var))
+        pF, pS = mu[picked], sd[picked]
+        if len(picked) < q:  # nothing improves: fill with space-filling points, predicted too
+            U_fill = self._space_fill(study, q - len(picked), np.vstack([U_all, U_new]), iteration)
+            pf = sur.predict(U_fill)
+            U_new = np.vstack([U_new, U_fill])
+            pF, pS = np.vstack([pF, pf["F"]]), np.vstack([pS, pf["F_std"]])
+        return U_new, (pF, pS)
+
+    def _spread_picks(self, study, mu, pof, U_cand, picked, front, lo, n):
+        """Candidates on reference directions not covered by the front (nor by ``picked``)."""
+        # a lattice of about half the evaluations made so far: the study does not depend on its budget,
+        # so its front after 100 evaluations is the same whether the budget is 100 or 200
+        m = study.spec_.n_obj
+        self.ref_dirs_ = reference_directions(m, max((study.spent() + n) // 2, m))
+        nadir = front.max(axis=0)
+        span = np.where(nadir - lo > 1e-12, nadir - lo, 1.0)
+        covered = np.vstack([front, mu[picked]]) if picked else front
+        rest = np.setdiff1d(np.arange(len(U_cand)), picked)
+        taken = np.vstack([study.unit_X(), U_cand[picked]]) if picked else study.unit_X()
+        more = spread_pick((mu[rest] - lo) / span, (covered - lo) / span, self.ref_dirs_, n, weights=pof[rest],
+                           X_cand=U_cand[rest], X_taken=taken, min_dist=self.min_dist)
+        return [int(rest[i]) for i in more]
+
+    def _local_candidates(self, study, it, per_point=8):
+        """Gaussian perturbations (``local_sigma``, unit cube) of the verified front's designs."""
+        F, _, valid, _ = archive_arrays(study.spec_, study.archive_)
+        if not valid.any():
+            return np.zeros((0, study.space_.n_var))
+        U = study.unit_X()[valid][nondominated_mask(F[valid])]
+        rng = np.random.default_rng(study.seed_for(7000 + it))
+        U = U[rng.permutation(len(U))[:30]]
+        C = np.repeat(U, per_point, axis=0) + self.local_sigma * rng.standard_normal((len(U) * per_point, U.shape[1]))
+        return np.clip(C, 0.0, 1.0)
+
+    def _space_fill(self, study, n, U_taken, it):
+        C = study.lhs(max(50 * n, 200), k=5000 + it)
+        out = []
+        for _ in range(n):
+            dist = min_distance(C, np.vstack([U_taken] + out) if out else U_taken)
+            i = int(np.argmax(dist))
+            out.append(C[i:i + 1])
+            C = np.delete(C, i, axis=0)
+        return np.vstack(out)
+
+
+def probability_of_feasibility(p):
+    """Probability of feasibility: numeric-constraint surrogates times the classifier."""
+    pof = np.asarray(p["p_feasible"], dtype=float).copy()
+    if p["G"].shape[1]:
+        pof *= np.prod(norm.cdf(-p["G"] / np.maximum(p["G_std"], 1e-12)), axis=1)
+    return pof
+
+
+class StaticInfill(_SurrogateSearch):
+    """The static study's single batch: designs spread along the predicted Pareto front.
+
+    NSGA-II on the surrogates gives the predicted front (predicted-feasible candidates,
+    non-dominated by their means); ``n_verify`` of its designs, spread by greedy hypervolume
+    improvement of the predictions, go to the true function.
+
+    Parameters
+    ----------
+    n_verify : int, default 10
+        Designs of the predicted front evaluated on the true function (taken from the budget).
+    pop_size, n_gen : int, default 100, 100
+        NSGA-II settings on the surrogates.
+
+    Attributes
+    ----------
+    front_ : (U, mu)
+        The predicted front (unit cube, predicted objectives in the minimised sign).
+    """
+
+    def __init__(self, n_verify=10, pop_size=100, n_gen=100):  # noqa: super().__init__ sets batch_size
+        self.n_verify, self.pop_size, self.n_gen = n_verify, pop_size, n_gen
+
+    @property
+    def batch_size(self):
+        return self.n_verify
+
+    def setup(self, study):
+        _int("n_verify", self.n_verify, 1, type(self).__name__)
+        super().setup(study)
+
+    def propose(self, study, iteration, q):
+        U_cand = self.candidates(study, iteration)
+        p = study.surrogates_.predict(U_cand)
+        mu, sd = p["F"], p["F_std"]
+        feas = p["p_feasible"] >= 0.5
+        if p["G"].shape[1]:
+            feas &= np.all(p["G"] <= 0, axis=1)
+        pool = np.flatnonzero(feas) if feas.any() else np.arange(len(U_cand))
+        pool = pool[nondominated_mask(mu[pool])]
+        U_front, mu_front = U_cand[pool], mu[pool]
+        self.front_ = (U_front, mu_front)
+        lo, hi = mu_front.min(axis=0), mu_front.max(axis=0)
+        span = np.where(hi > lo, hi - lo, 1.0)
+        picked = greedy_hvi((mu_front - lo) / span, np.zeros((0, mu.shape[1])), np.full(mu.shape[1], 1.1), q,
+                            X_cand=U_front, X_taken=study.unit_X(), min_dist=1e-6)
+        if len(picked) < q:
+            rest = [i for i in range(len(pool)) if i not in picked]
+            picked += rest[: q - len(picked)]
+        sel = pool[picked]
+        return U_cand[sel], (mu[sel], sd[sel])
