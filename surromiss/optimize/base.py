@@ -18,7 +18,6 @@ import logging
 import time
 
 import numpy as np
-from scipy.stats import qmc
 
 from surromiss.errors import ConfigError
 from surromiss.optimize.evaluation import Archive
@@ -29,6 +28,7 @@ from surromiss.optimize.problem import StudyProblem
 from surromiss.optimize.problem import as_space as _space  # noqa: F401 - mapping.py imports it from here
 from surromiss.optimize.problems import SurrogateSet, archive_arrays
 from surromiss.optimize.termination import Termination
+from surromiss.sampling import unit_sample
 
 log = logging.getLogger(__name__)
 
@@ -147,7 +147,9 @@ class StudyBase:
 
     def lhs(self, n, k=0):
         """A Latin hypercube of ``n`` points in the unit cube, from the study's stream ``1000 + k``."""
-        return qmc.LatinHypercube(d=self.space_.n_var, seed=self.seed_for(1000 + k)).random(n)
+        if n == 0:
+            return np.zeros((0, self.space_.n_var))
+        return unit_sample("lhs", self.space_.n_var, n, seed=self.seed_for(1000 + k), n_candidates=1, n_iter=0)
 
     def unit_X(self):
         """The archive's designs in the unit cube."""
