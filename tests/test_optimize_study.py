@@ -357,6 +357,9 @@ def test_hypervolume_stagnation_stops_when_the_gain_is_below_the_tolerance():
     res = DynamicStudy(zdt1, BOX, OBJ, termination=Termination(40, hv_patience=1, hv_rtol=1e9), n_init=10,
                        batch_size=2, vectorized=True, seed=0, **FAST).run()
     assert res.extra["stop_reason"] == "hv_stagnation" and res.n_evaluations == 12
+    res = DynamicStudy(zdt1, BOX, OBJ, budget=40, tol=1e9, n_init=10, batch_size=2, vectorized=True, seed=0,
+                       **FAST).run()  # any verified infill error is below 1e9
+    assert res.extra["stop_reason"] == "tol" and res.n_evaluations == 12
     with pytest.raises(ConfigError, match="'hv_patience' parameter of DynamicStudy must be an int >= 1"):
         DynamicStudy(zdt1, BOX, OBJ, termination=Termination(20, hv_patience=0), vectorized=True).run()
 
@@ -408,6 +411,8 @@ def test_conflicting_or_unknown_part_settings_raise_config_error(kw, match):
 def test_static_study_rejects_dynamic_infill_settings():
     with pytest.raises(ConfigError, match="unknown keyword.*batch_size.*n_verify"):
         StaticStudy(zdt1, BOX, OBJ, batch_size=4)
+    with pytest.raises(ConfigError, match="StaticStudy has no 'tol'"):
+        StaticStudy(zdt1, BOX, OBJ, tol=0.1)
 
 
 def raise_above(x):
@@ -443,3 +448,13 @@ def test_a_failing_vectorised_call_fails_every_row_with_the_library_error():
     assert values == {} and errors == ["RuntimeError: solver diverged"] * 3
     with pytest.raises(ConfigError, match="runner must be a surromiss.evaluate runner"):
         ExpensiveFunction(zdt1, space, runner="processes")
+
+
+def test_a_study_through_processes_is_the_study_in_series():
+    kw = dict(budget=14, n_init=8, batch_size=3, seed=2, **FAST)
+    with ProcessRunner(n_workers=2) as runner:
+        a = DynamicStudy(raise_above, BOX, OBJ, runner=runner, **kw).run()
+    b = DynamicStudy(raise_above, BOX, OBJ, runner=SerialRunner(), **kw).run()
+    np.testing.assert_array_equal(a.archive.X, b.archive.X)
+    assert a.archive.errors == b.archive.errors and any(a.archive.errors)
+    np.testing.assert_array_equal(a.F, b.F)

@@ -73,13 +73,16 @@ class StudyBase:
         if unknown:
             raise ConfigError(f"{o} got unknown keyword(s) {', '.join(sorted(unknown))}; the infill settings "
                               f"of {self._infill_class.__name__} are {', '.join(sorted(allowed))}.")
-        self.infill = _either(o, "infill", infill, infill_params) or self._infill_class(**infill_params)
+        if _either(o, "infill", infill, infill_params) is None:
+            infill = self._infill_class(**infill_params)
         stop = {k for k, v in (("budget", budget), ("tol", tol)) if v is not None}
-        self.termination = _either(o, "termination", termination, stop) or Termination(
-            self._default_budget if budget is None else budget, tol=tol)
+        if _either(o, "termination", termination, stop) is None:
+            termination = Termination(self._default_budget if budget is None else budget, tol=tol)
         places = {k for k, v in (("repository", repository), ("output_dir", output_dir), ("links", links))
                   if v is not None}
-        self.storage = _either(o, "storage", storage, places) or StudyStorage(repository, output_dir, links)
+        if _either(o, "storage", storage, places) is None:
+            storage = StudyStorage(repository, output_dir, links)
+        self.infill, self.termination, self.storage = infill, termination, storage
         self.n_init, self.initial, self.surrogate, self.classifier = n_init, initial, surrogate, classifier
         self.runner, self.ref_point, self.seed, self.name = runner, ref_point, seed, name
 

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from surromiss.errors import ConfigError
 from surromiss.optimize.base import StudyBase
 from surromiss.optimize.infill import StaticInfill
 from surromiss.optimize.problems import archive_arrays
@@ -38,6 +39,8 @@ class StaticStudy(StudyBase):
     _default_budget = 100
 
     def __init__(self, problem, space=None, objectives=None, constraints=(), *, name="static", **kw):
+        if kw.get("tol") is not None:
+            raise ConfigError("StaticStudy has no 'tol': it makes one batch of verifications (see DynamicStudy).")
         super().__init__(problem, space, objectives, constraints, name=name, **kw)
 
     def _default_n_init(self, d):
