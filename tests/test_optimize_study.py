@@ -408,6 +408,13 @@ def test_conflicting_or_unknown_part_settings_raise_config_error(kw, match):
         DynamicStudy(zdt1, BOX, OBJ, vectorized=True, **kw).run()
 
 
+def test_a_problem_object_takes_no_problem_keywords():
+    with pytest.raises(ConfigError, match="got a StudyProblem and also"):
+        DynamicStudy(StudyProblem(zdt1, BOX, OBJ), vectorized=True)
+    with pytest.raises(ConfigError, match="needs the objectives"):
+        DynamicStudy(zdt1, BOX)
+
+
 def test_static_study_rejects_dynamic_infill_settings():
     with pytest.raises(ConfigError, match="unknown keyword.*batch_size.*n_verify"):
         StaticStudy(zdt1, BOX, OBJ, batch_size=4)

@@ -60,8 +60,9 @@ class StudyBase:
                  repository=None, output_dir=None, links=None, **infill_params):
         o = self._owner
         if isinstance(problem, StudyProblem):
-            if space is not None or objectives is not None:
-                raise ConfigError(f"{o} got a StudyProblem and also 'space'/'objectives': give them to the problem.")
+            if space is not None or objectives is not None or vectorized or as_dict:
+                raise ConfigError(f"{o} got a StudyProblem and also 'space'/'objectives'/'vectorized'/'as_dict': "
+                                  f"give them to the problem.")
             self.problem = problem
         else:
             if objectives is None:

@@ -319,7 +319,7 @@ class StaticInfill(_SurrogateSearch):
         The predicted front (unit cube, predicted objectives in the minimised sign).
     """
 
-    def __init__(self, n_verify=10, pop_size=100, n_gen=100):  # noqa: super().__init__ sets batch_size
+    def __init__(self, n_verify=10, pop_size=100, n_gen=100):  # batch_size is n_verify (a property)
         self.n_verify, self.pop_size, self.n_gen = n_verify, pop_size, n_gen
 
     @property
