@@ -11,7 +11,8 @@ Plans
     Latin hypercubes, then improved by swapping coordinates within a column
     (Morris-Mitchell ``phi_p`` criterion, which keeps every column a permutation of the
     ``n`` strata). Options: ``n_candidates`` (10), ``n_iter`` (None: ``min(50 n, 10000)`` swaps),
-    ``p`` (50).
+    ``p`` (50). ``n_candidates=1, n_iter=0`` is a plain Latin hypercube, the points of
+    ``scipy.stats.qmc.LatinHypercube(d, seed=seed)`` (for ``n >= 2``).
 ``sobol``, ``halton``
     Scrambled low-discrepancy sequences from :mod:`scipy.stats.qmc`. Sobol keeps its
     balance properties only for ``n`` a power of two (others are accepted).
@@ -195,7 +196,8 @@ def _lhs_maximin(d, n, seed, n_candidates=10, n_iter=None, p=50):
         return rng.random((1, d))
     best, best_phi = None, np.inf
     for _ in range(n_candidates):
-        cand = qmc.LatinHypercube(d, scramble=True, seed=rng).random(n)
+        # a single candidate is scipy's Latin hypercube of the seed itself (qmc spawns a Generator)
+        cand = qmc.LatinHypercube(d, scramble=True, seed=seed if n_candidates == 1 else rng).random(n)
         val = phi_p(cand, p)
         if val < best_phi:
             best, best_phi = cand, val

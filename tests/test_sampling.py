@@ -43,6 +43,12 @@ def test_sobol_matches_scipy_scrambled_sequence():
     np.testing.assert_allclose(unit_sample("sobol", 3, 16, seed=7), ref)
 
 
+def test_one_candidate_without_swaps_is_scipys_latin_hypercube_of_the_seed():
+    for d, n, seed in [(10, 22, 1000), (6, 100, 3027), (2, 200, 5)]:
+        np.testing.assert_array_equal(unit_sample("lhs", d, n, seed=seed, n_candidates=1, n_iter=0),
+                                      qmc.LatinHypercube(d, seed=seed).random(n))
+
+
 def test_factorial_grid():
     x = sample("factorial", [[0, 1], [10, 20]], 9)
     expected = np.array(list(itertools.product([0, 0.5, 1], [10, 15, 20])))

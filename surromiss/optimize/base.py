@@ -18,7 +18,6 @@ import logging
 import time
 
 import numpy as np
-from scipy.stats import qmc
 
 from surromiss.errors import ConfigError
 from surromiss.optimize.evaluation import Archive
@@ -29,6 +28,7 @@ from surromiss.optimize.problem import StudyProblem
 from surromiss.optimize.problem import as_space as _space  # noqa: F401 - mapping.py imports it from here
 from surromiss.optimize.problems import SurrogateSet, archive_arrays
 from surromiss.optimize.termination import Termination
+from surromiss.sampling import unit_sample
 
 log = logging.getLogger(__name__)
 
@@ -150,16 +150,10 @@ class StudyBase:
         return len(U)
 
     def lhs(self, n, k=0):
-        """A Latin hypercube of ``n`` points in the unit cube, from the study's stream ``1000 + k``.
-
-        scipy's ``qmc.LatinHypercube`` seeded with the int, as the study always drew it:
-        ``surromiss.sampling.unit_sample("lhs", ..., n_candidates=1, n_iter=0)`` seeds it with a
-        Generator (another stream), and on C2DTLZ2 (budget 100, seeds 0-2) that alone took the
-        hypervolume ratio from 0.9816 to 0.6991 (seeds 1 and 2: 0.29 and 0.83; a maximin DOE
-        instead: 0.93, 0.98, 0.97): the study is fragile to its initial design there
-        (benchmarks/results/sbo_runners_sampling_lhs_vs_e8d76a7.json).
-        """
-        return qmc.LatinHypercube(d=self.space_.n_var, seed=self.seed_for(1000 + k)).random(n)
+        """A Latin hypercube of ``n`` points in the unit cube, from the study's stream ``1000 + k``."""
+        if n == 0:
+            return np.zeros((0, self.space_.n_var))
+        return unit_sample("lhs", self.space_.n_var, n, seed=self.seed_for(1000 + k), n_candidates=1, n_iter=0)
 
     def unit_X(self):
         """The archive's designs in the unit cube."""
