@@ -7,17 +7,6 @@ from surromiss.optimize.evaluation import ExpensiveFunction
 from surromiss.optimize.spec import DesignSpace, ProblemSpec, make_spec
 
 
-def as_space(space) -> DesignSpace:
-    """``space`` as a :class:`DesignSpace` (a ``(lower, upper)`` pair of bound arrays is accepted)."""
-    if isinstance(space, DesignSpace):
-        return space
-    try:
-        lower, upper = space
-    except (TypeError, ValueError):
-        raise ConfigError("'space' must be a DesignSpace or a pair (lower, upper) of bound arrays.") from None
-    return DesignSpace.from_bounds(lower, upper)
-
-
 class StudyProblem:
     """Function + design space + objectives and constraints (pymoo's *problem*, for a study).
 
@@ -26,7 +15,7 @@ class StudyProblem:
     function : callable
         The expensive function: ``f(x) -> dict`` (element-wise, through the study's runner) or
         ``f(X) -> dict of arrays`` with ``vectorized=True``.
-    space : DesignSpace or (lower, upper)
+    space : DesignSpace, {name: (lower, upper)} or (lower, upper)
     objectives : list of str or ProblemSpec
         E.g. ``["minimize dry_mass", "maximize footprint_area"]``.
     constraints : list of str
@@ -39,7 +28,7 @@ class StudyProblem:
         if not callable(function):
             raise ConfigError(f"the expensive function must be callable, got {type(function).__name__}.")
         self.function = function
-        self.space = as_space(space)
+        self.space = DesignSpace.coerce(space)
         self.spec = objectives if isinstance(objectives, ProblemSpec) else make_spec(objectives, constraints)
         self.vectorized, self.as_dict = bool(vectorized), bool(as_dict)
 
