@@ -18,7 +18,6 @@ import numpy as np
 from pymoo.algorithms.moo.nsga2 import NSGA2
 from pymoo.core.problem import Problem
 from pymoo.optimize import minimize
-from scipy.stats import qmc
 
 from surromiss.errors import ConfigError
 from surromiss.optimize.evaluation import Archive, ExpensiveFunction
@@ -26,6 +25,7 @@ from surromiss.optimize.indicators import nondominated_mask
 from surromiss.optimize.models import FeasibilityModel, study_kriging
 from surromiss.optimize.problems import archive_arrays
 from surromiss.optimize.spec import make_spec
+from surromiss.sampling import unit_sample
 from surromiss.surrogates._base import limit_threads
 from surromiss.surrogates import PerOutputRows
 
@@ -280,7 +280,8 @@ def common_feasible_space(function, space, cases, objectives, constraints=(), *,
     if isinstance(n_samples, bool) or not isinstance(n_samples, (int, np.integer)) or n_samples < 4:
         raise ConfigError(f"The 'n_samples' parameter of common_feasible_space must be an int >= 4, got {n_samples!r}.")
     fun = ExpensiveFunction(function, space, vectorized=vectorized, as_dict=as_dict, runner=runner)
-    X = space.from_unit(qmc.LatinHypercube(d=space.n_var, seed=seed).random(int(n_samples)))
+    lhs_seed = int(np.random.SeedSequence().entropy % 2 ** 31) if seed is None else seed  # as a study's
+    X = space.from_unit(unit_sample("lhs", space.n_var, int(n_samples), seed=lhs_seed, n_candidates=1, n_iter=0))
     with limit_threads(1):
         archives, models, feas = _evaluate_cases(fun, space, spec, cases, X, surrogate, classifier, seed)
         signs = np.array([o.sign for o in spec.objectives])
