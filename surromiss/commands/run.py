@@ -44,7 +44,7 @@ def parse_settings(spec, items) -> dict:
 
 
 def run(args):
-    from surromiss.mda import FIGURES, build_mda
+    from surromiss.mda import build_mda
     from surromiss.mission import load_mission
 
     spec = load_mission(args.file)
@@ -60,8 +60,8 @@ def run(args):
         print_json({k: v for k, v in record.items() if k != "error.traceback"})
         return 0
     rows = []
-    for name, (_var, unit, desc) in FIGURES.items():
-        v = record.get(name)
+    for name, var in mda.figures().items():
+        v, unit, desc = record.get(name), var.unit, var.description
         if v is None or (isinstance(v, float) and math.isnan(v)):
             continue
         if unit == "rad":

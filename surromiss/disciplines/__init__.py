@@ -1,5 +1,5 @@
 """The disciplines of the MDA (GEOM, AEDB, FQA, EC, FE, TO), one module each."""
 
-from surromiss.disciplines.base import Discipline, Variable
+from surromiss.disciplines.base import Discipline, Flag, Variable
 
-__all__ = ["Discipline", "Variable"]
+__all__ = ["Discipline", "Flag", "Variable"]

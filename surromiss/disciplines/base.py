@@ -9,6 +9,10 @@ Variable names are shared across disciplines: an output of one discipline with t
 name as an input of another is a coupling variable (the paper's X_ij). Inputs that no
 discipline produces come from the mission (its parameters, by dotted path, e.g.
 ``system.vehicle.length``) — those are the paper's P_j / X_j.
+
+Outputs also declare what the MDA's flat record holds: ``figure=True`` makes a scalar output a
+figure of merit (a float column of the DOE, an objective or constraint of a study), and
+``flag=Flag(...)`` makes it a feasibility flag (``flag.<name>`` in the record, with a reason).
 """
 
 from __future__ import annotations
@@ -21,6 +25,48 @@ from dataclasses import dataclass
 from typing import Any, ClassVar, Mapping
 
 log = logging.getLogger(__name__)
+
+
+@dataclass(frozen=True)
+class Flag:
+    """A feasibility flag raised from a declared output ("infeasible is an outcome").
+
+    Parameters
+    ----------
+    name : str
+        Record key ``flag.<name>`` (e.g. ``untrimmable``).
+    when : bool
+        The output's truth value that raises the flag: ``False`` for "ok"-type outputs
+        (``trimmed_ok``), ``True`` for "failed"-type ones.
+    reason : str
+        Name of an output of the same discipline holding why (used when not empty).
+    message : str
+        The reason otherwise; ``{output}`` fields are filled from the discipline's outputs.
+    """
+
+    name: str
+    when: bool = False
+    reason: str = ""
+    message: str = ""
+
+    def __post_init__(self):
+        if not (isinstance(self.name, str) and self.name.isidentifier()):
+            raise ValueError(f"The 'name' parameter of Flag must be an identifier, got {self.name!r}.")
+        if not isinstance(self.when, bool):
+            raise ValueError(f"The 'when' parameter of Flag must be a bool, got {self.when!r}.")
+
+    def raised(self, values: Mapping[str, Any], output: str) -> bool:
+        """The flag is up: ``output`` was computed and its truth value is :attr:`when`."""
+        return output in values and bool(values[output]) is self.when
+
+    def text(self, values: Mapping[str, Any]) -> str:
+        """Why the flag is up."""
+        if self.reason and values.get(self.reason):
+            return str(values[self.reason])
+        try:
+            return self.message.format_map(values)
+        except (KeyError, IndexError, ValueError):
+            return self.message
 
 
 @dataclass(frozen=True)
@@ -39,6 +85,11 @@ class Variable:
         One line.
     optional : bool
         An input the discipline can do without (``compute`` receives ``None``).
+    figure : bool
+        An output that is a figure of merit: recorded by the MDA as a float (NaN when not
+        computed), a DOE column, a possible objective or constraint. Scalars only.
+    flag : Flag, optional
+        An output that raises a feasibility flag (see :class:`Flag`).
     """
 
     name: str
@@ -46,6 +97,15 @@ class Variable:
     shape: tuple = ()
     description: str = ""
     optional: bool = False
+    figure: bool = False
+    flag: Flag | None = None
+
+    def __post_init__(self):
+        if self.figure and self.shape != ():
+            raise ValueError(f"Variable {self.name!r}: a figure of merit must be a scalar (shape ()), "
+                             f"got shape {self.shape!r}.")
+        if self.flag is not None and not isinstance(self.flag, Flag):
+            raise ValueError(f"Variable {self.name!r}: 'flag' must be a Flag, got {self.flag!r}.")
 
 
 class Discipline:

@@ -35,7 +35,7 @@ from typing import ClassVar
 
 import numpy as np
 
-from surromiss.disciplines.base import Discipline, Variable
+from surromiss.disciplines.base import Discipline, Flag, Variable
 from surromiss.disciplines.settings import Settings, setting
 from surromiss.environment import Planet, environment_from_mission
 from surromiss.flight.loads import HEAT_FLUX_CONSTANT, HEAT_FLUX_EXPONENT
@@ -494,10 +494,13 @@ class EntryCorridorDiscipline(Discipline):
     )
     outputs = (
         Variable("corridor", "object", (), "EntryCorridor"),
-        Variable("corridor_open", "-", (), "the corridor is open at every level"),
-        Variable("corridor_min_width", "m/s^2", (), "smallest D_upper - D_lower"),
-        Variable("corridor_mean_width", "m/s^2", (), "mean D_upper - D_lower"),
-        Variable("entry_flight_path_angle", "rad", (), "given, or computed (middle of the feasible range)"),
+        Variable("corridor_open", "-", (), "1 if the entry corridor is open at every level", figure=True,
+                 flag=Flag("closed_corridor", reason="corridor_reason", message="entry corridor closed")),
+        Variable("corridor_min_width", "m/s^2", (), "minimum corridor width in drag (D_upper - D_lower)",
+                 figure=True),
+        Variable("corridor_mean_width", "m/s^2", (), "mean corridor width in drag", figure=True),
+        Variable("entry_flight_path_angle", "rad", (), "entry flight-path angle used (given, or the middle of "
+                 "the feasible range)", figure=True),
         Variable("entry_fpa_range", "rad", (2,), "[steepest within the limits, shallowest without skip] when computed, else NaN"),
         Variable("trim_line_request", "object", (), "fqa.TrimLineRequest for FQA, None when open"),
         Variable("corridor_requirement", "object", (), "OpeningRequirement behind the request (None when open)"),

@@ -29,7 +29,7 @@ import numpy as np
 from scipy.interpolate import CubicSpline
 from scipy.ndimage import gaussian_filter1d
 
-from surromiss.disciplines.base import Discipline, Variable
+from surromiss.disciplines.base import Discipline, Flag, Variable
 from surromiss.disciplines.corridor import ENVIRONMENT_INPUTS, environment_from_inputs
 from surromiss.disciplines.settings import Settings, setting
 from surromiss.flight.eom import derivatives
@@ -448,9 +448,14 @@ class FootprintDiscipline(Discipline):
     )
     outputs = (
         Variable("footprint", "object", (), "Footprint (end points, polygon, bank profiles)"),
-        Variable("footprint_area", "m^2"), Variable("max_crossrange", "m"), Variable("downrange_span", "m"),
-        Variable("target_distance", "m", (), "signed distance footprint boundary - target ellipse (NaN: no target)"),
-        Variable("footprint_ok", "-"), Variable("footprint_reason", "-"),
+        Variable("footprint_area", "m^2", (), "footprint area", figure=True),
+        Variable("max_crossrange", "m", (), "maximum crossrange", figure=True),
+        Variable("downrange_span", "m", (), "downrange span of the footprint", figure=True),
+        Variable("target_distance", "m", (), "distance from the footprint boundary to the target ellipse "
+                 "(negative inside; NaN: no target)", figure=True),
+        Variable("footprint_ok", "-", (), "the footprint was computed",
+                 flag=Flag("footprint_failure", reason="footprint_reason", message="footprint not computed")),
+        Variable("footprint_reason", "-", (), "why footprint_ok is False ('' when True)"),
     )
 
     def compute(self, inputs):

@@ -48,7 +48,7 @@ from typing import Any, ClassVar, Mapping
 import numpy as np
 
 from surromiss.disciplines.aero.database import AeroDatabase
-from surromiss.disciplines.base import Discipline, Variable
+from surromiss.disciplines.base import Discipline, Flag, Variable
 from surromiss.disciplines.settings import Settings, setting
 from surromiss.disciplines.trim import CorridorEdges, TrimMap, trim, trim_map
 from surromiss.errors import ConfigError
@@ -366,10 +366,13 @@ class FQA(Discipline):
         Variable("stable", "-", ("n_mach", "n_alpha"), "trimmed and stable (the alpha corridor)"),
         Variable("alpha_grid", "rad", ("n_alpha",)),
         Variable("mach_grid", "-", ("n_mach",)),
-        Variable("trimmable_fraction", "-"),
-        Variable("stable_fraction", "-"),
-        Variable("max_lift_to_drag", "-", description="largest trimmed L/D in the corridor"),
-        Variable("trimmed_ok", "-", description="the trim line is trimmed and stable over the Mach range"),
+        Variable("max_lift_to_drag", "-", description="maximum trimmed L/D in the corridor", figure=True),
+        Variable("trimmable_fraction", "-", description="fraction of the alpha-Mach grid that is trimmable",
+                 figure=True),
+        Variable("stable_fraction", "-", description="fraction of the alpha-Mach grid that is trimmed and stable",
+                 figure=True),
+        Variable("trimmed_ok", "-", description="the trim line is trimmed and stable over the Mach range",
+                 flag=Flag("untrimmable", reason="fqa_reason", message="untrimmable along the trim line")),
         Variable("fqa_reason", "-", description="why trimmed_ok is False ('' when True)"),
     )
 

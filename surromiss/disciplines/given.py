@@ -30,7 +30,9 @@ class GivenVehicle(Discipline):
         Variable("system.cog.x", "m", optional=True),
     )
     outputs = (
-        Variable("mass", "kg"), Variable("dry_mass", "kg"), Variable("reference_area", "m^2"),
+        Variable("mass", "kg", description="vehicle mass (given)", figure=True),
+        Variable("dry_mass", "kg", description="dry mass (the given mass)", figure=True),
+        Variable("reference_area", "m^2", description="reference surface S_ref (given)", figure=True),
         Variable("aero_database", "object"), Variable("fineness_ratio", "-"), Variable("wing_aspect_ratio", "-"),
     )
 

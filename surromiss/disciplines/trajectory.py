@@ -18,7 +18,7 @@ from typing import ClassVar
 
 import numpy as np
 
-from surromiss.disciplines.base import Discipline, Variable
+from surromiss.disciplines.base import Discipline, Flag, Variable
 from surromiss.disciplines.corridor import ENVIRONMENT_INPUTS, environment_from_inputs
 from surromiss.disciplines.settings import Settings, setting
 from surromiss.errors import ConfigError
@@ -103,9 +103,11 @@ class TrajectoryOptimisation(Discipline):
     )
     outputs = (
         Variable("trajectory", "object", description="TrajectoryResult of the reported solve"),
-        Variable("to_objective", "-", description="objective of the reported solve (-crossrange angle [rad])"),
+        Variable("to_objective", "-", description="trajectory-optimisation objective of the reported solve "
+                 "(-crossrange angle [rad])", figure=True),
         Variable("to_status", "-", description="solver status"),
-        Variable("to_success", "-", description="the reported solve converged to a feasible point"),
+        Variable("to_success", "-", description="the reported solve converged to a feasible point",
+                 flag=Flag("solver_failure", message="trajectory optimisation: {to_status}")),
         Variable("to_relaxed", "-", description="the reported solve relaxes the mission (see to_relaxations)"),
         Variable("to_relaxations", "-", description="list of relaxations applied (empty: as stated)"),
         Variable("to_reason", "-", description="why the problem as stated failed ('' when it did not)"),

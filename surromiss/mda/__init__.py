@@ -2,7 +2,7 @@
 
 from surromiss.mda.assembly import DSM, MDA, MDAResult
 from surromiss.mda.coupling import CouplingSettings
-from surromiss.mda.figures import FIGURES, FLAGS
+from surromiss.mda.figures import declared_figures, declared_flags, figures_of_merit
 from surromiss.mda.function import MissionFunction
 from surromiss.mda.graph import DisciplineGraph, build_graph
 
@@ -21,5 +21,6 @@ def build_available_mda(spec):
     return _build(spec)
 
 
-__all__ = ["DSM", "MDA", "MDAResult", "CouplingSettings", "DisciplineGraph", "FIGURES", "FLAGS", "MissionFunction",
-           "build_available_mda", "build_graph", "build_mda"]
+__all__ = ["DSM", "MDA", "MDAResult", "CouplingSettings", "DisciplineGraph", "MissionFunction",
+           "build_available_mda", "build_graph", "build_mda", "declared_figures", "declared_flags",
+           "figures_of_merit"]

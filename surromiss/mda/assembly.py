@@ -13,7 +13,7 @@ from typing import Any, Mapping
 from surromiss.errors import ConfigError
 from surromiss.mda.coupling import CouplingSettings, solve_group
 from surromiss.mda.dsm import dsm_figure, dsm_table, dsm_text
-from surromiss.mda.figures import figures_of_merit
+from surromiss.mda.figures import declared_figures, declared_flags, figures_of_merit
 from surromiss.mda.graph import build_graph
 
 log = logging.getLogger(__name__)
@@ -85,6 +85,14 @@ class MDA:
     def names(self) -> list[str]:
         return self.graph.names()
 
+    def figures(self) -> dict:
+        """``{name: Variable}``: the figures of merit of the record, as the disciplines declare them."""
+        return declared_figures(self.disciplines)
+
+    def flags(self) -> dict:
+        """``{flag name: Variable}``: the outputs that raise the record's feasibility flags."""
+        return declared_flags(self.disciplines)
+
     def dsm(self) -> DSM:
         return DSM(self.graph, self.spec)
 
@@ -139,7 +147,8 @@ class MDA:
                 loops.append({"disciplines": [self.disciplines[k].name for k in group], "converged": converged,
                               "iterations": iterations, "residual": residual})
         total = time.perf_counter() - t0
-        record = figures_of_merit(values, loops=loops, failure=failure, timings=timings, total_time=total)
+        record = figures_of_merit(values, loops=loops, failure=failure, timings=timings, total_time=total,
+                                  disciplines=self.disciplines)
         if hasattr(inputs, "hash"):
             record["spec_hash"] = inputs.hash()
         return MDAResult(record, values, inputs)

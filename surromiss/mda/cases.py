@@ -4,7 +4,8 @@ Disciplines are found by their declared ``name`` among the subclasses of
 :class:`~surromiss.disciplines.Discipline` in :mod:`surromiss.disciplines`, so the case
 lists below name disciplines, not classes. A user's own discipline replaces the built-in
 one of the same name (``build_mda(spec, disciplines={"FQA": MyFQA()})`` or the mission key
-``configuration.mda.replace = ["mypackage.module:MyFQA"]``).
+``configuration.mda.replace = ["mypackage.module:MyFQA"]``); one with a name of its own is added
+to the case. Its declared figures of merit and flags reach the record like the built-in ones'.
 """
 
 from __future__ import annotations
@@ -91,12 +92,15 @@ def build_mda(spec, disciplines: Mapping[str, Discipline] | None = None, couplin
     """
     nominal = spec.nominal()
     available = dict(builtin_disciplines())
+    names = list(case_disciplines(spec))
     for text in nominal.get("configuration.mda.replace", ()):
         cls = load_discipline_class(text)
         available[cls.name] = cls
+        if cls.name not in names:
+            names.append(cls.name)
     chosen = dict(disciplines or {})
     result = []
-    for name in case_disciplines(spec):
+    for name in names:
         if name in chosen:
             result.append(chosen.pop(name))
             continue

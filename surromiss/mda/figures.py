@@ -1,30 +1,59 @@
-"""Figures of merit and feasibility flags from the variables an MDA computed."""
+"""The MDA's flat record, built from what its disciplines declare.
+
+Figures of merit are the outputs declared ``figure=True``, feasibility flags the outputs
+declared with a :class:`~surromiss.disciplines.base.Flag` (see
+:mod:`surromiss.disciplines.base`); the MDA adds two flags of its own, ``not_converged``
+(a coupling loop hit its iteration cap) and ``error`` (a discipline raised). Nothing here
+lists a discipline's outputs by hand: a user's discipline reaches the record, the DOE
+columns, the surrogates and the optimiser by declaring them.
+"""
 
 from __future__ import annotations
 
 import math
 
-#: figure of merit -> (variable, unit, description)
-FIGURES = {
-    "mass": ("mass", "kg", "vehicle mass"),
-    "dry_mass": ("dry_mass", "kg", "dry mass (Eq. 1)"),
-    "reference_area": ("reference_area", "m^2", "reference surface S_ref"),
-    "aerodynamic_density": ("aerodynamic_density", "kg/m^3", "aerodynamic density AD = mass / volume"),
-    "max_lift_to_drag": ("max_lift_to_drag", "-", "maximum trimmed L/D"),
-    "trimmable_fraction": ("trimmable_fraction", "-", "fraction of the alpha-Mach grid that is trimmable"),
-    "stable_fraction": ("stable_fraction", "-", "fraction of the alpha-Mach grid that is trimmed and stable"),
-    "corridor_open": ("corridor_open", "-", "1 if the entry corridor is open everywhere"),
-    "corridor_min_width": ("corridor_min_width", "m/s^2", "minimum corridor width in drag"),
-    "corridor_mean_width": ("corridor_mean_width", "m/s^2", "mean corridor width in drag"),
-    "entry_flight_path_angle": ("entry_flight_path_angle", "rad", "entry flight-path angle used"),
-    "footprint_area": ("footprint_area", "m^2", "footprint area"),
-    "max_crossrange": ("max_crossrange", "m", "maximum crossrange"),
-    "downrange_span": ("downrange_span", "m", "downrange span of the footprint"),
-    "target_distance": ("target_distance", "m", "distance from the footprint boundary to the target ellipse (negative inside)"),
-    "to_objective": ("to_objective", "-", "trajectory-optimisation objective"),
-}
+#: flags the MDA itself raises (after the disciplines' own, in this order)
+MDA_FLAGS = ("not_converged", "error")
 
-FLAGS = ("untrimmable", "closed_corridor", "skipping", "footprint_failure", "solver_failure", "not_converged", "error")
+#: record keys that are not figures of merit (besides the ``flag.``/``time.``/``error.`` ones)
+RECORD_KEYS = ("feasible", "reasons", "mda_iterations", "mda_converged", "spec_hash")
+
+
+def _outputs(disciplines):
+    for d in disciplines:
+        yield from d.outputs
+
+
+def declared_figures(disciplines) -> dict:
+    """``{name: Variable}`` of the figures of merit the disciplines declare, in their order."""
+    figures = {}
+    for v in _outputs(disciplines):
+        if v.figure:
+            figures.setdefault(v.name, v)
+    return figures
+
+
+def declared_flags(disciplines) -> dict:
+    """``{flag name: Variable}`` of the outputs that raise a feasibility flag, in their order."""
+    flags = {}
+    for v in _outputs(disciplines):
+        if v.flag is not None:
+            flags.setdefault(v.flag.name, v)
+    return flags
+
+
+def builtin_figures() -> dict:
+    """``{name: Variable}`` of every figure of merit the shipped disciplines declare (units and
+    descriptions for a record whose MDA is not at hand, e.g. a stored study)."""
+    from surromiss.mda.cases import builtin_disciplines
+
+    return declared_figures(builtin_disciplines().values())
+
+
+def record_figures(record) -> list:
+    """The keys of a flat record that are figures of merit (everything but flags, timings,
+    errors and the MDA's own keys), in record order."""
+    return [k for k in record if k not in RECORD_KEYS and not str(k).startswith(("flag.", "time.", "error."))]
 
 
 def _num(v):
@@ -36,33 +65,42 @@ def _num(v):
         return math.nan
 
 
-def figures_of_merit(values, loops=(), failure=None, timings=None, total_time=0.0) -> dict:
-    """Flat record: figures of merit (floats, NaN when not computed), flags, reasons, timings."""
-    record = {name: _num(values.get(var)) for name, (var, _u, _d) in FIGURES.items()}
-    flags = dict.fromkeys(FLAGS, False)
-    reasons = []
-    if "trimmed_ok" in values and not values["trimmed_ok"]:
-        flags["untrimmable"] = True
-        reasons.append(values.get("fqa_reason") or "untrimmable along the trim line")
-    if "corridor_open" in values and not values["corridor_open"]:
-        flags["closed_corridor"] = True
-        reasons.append(values.get("corridor_reason") or "entry corridor closed")
-    if values.get("entry_skips"):
-        flags["skipping"] = True
-        reasons.append("entry trajectory skips out of the atmosphere")
-    if "footprint_ok" in values and not values["footprint_ok"]:
-        flags["footprint_failure"] = True
-        reasons.append(values.get("footprint_reason") or "footprint not computed")
-    if "to_success" in values and not values["to_success"]:
-        flags["solver_failure"] = True
-        reasons.append(f"trajectory optimisation: {values.get('to_status', 'failed')}")
+def figures_of_merit(values, loops=(), failure=None, timings=None, total_time=0.0, *, disciplines=None) -> dict:
+    """Flat record: figures of merit (floats, NaN when not computed), flags, reasons, timings.
+
+    Parameters
+    ----------
+    values : mapping
+        Every variable the MDA computed (and its inputs).
+    loops : sequence of dict
+        ``{"disciplines", "converged", "iterations", "residual"}`` of each coupling loop.
+    failure : dict, optional
+        ``{"discipline", "type", "message", "traceback"}`` when a discipline raised.
+    timings : dict, optional
+        ``{discipline name: seconds}``.
+    total_time : float
+    disciplines : sequence of Discipline, optional
+        Whose declarations make the record; default: the shipped disciplines.
+    """
+    if disciplines is None:
+        from surromiss.mda.cases import builtin_disciplines
+
+        disciplines = builtin_disciplines().values()
+    disciplines = tuple(disciplines)
+    record = {name: _num(values.get(name)) for name in declared_figures(disciplines)}
+    flags, reasons = {}, []
+    for name, var in declared_flags(disciplines).items():
+        flags[name] = var.flag.raised(values, var.name)
+        if flags[name]:
+            reasons.append(var.flag.text(values))
+    flags["not_converged"] = False
     for loop in loops:
         if not loop["converged"]:
             flags["not_converged"] = True
             reasons.append(f"{'-'.join(loop['disciplines'])} loop not converged after {loop['iterations']} sweeps "
                            f"(residual {loop['residual']:.3g})")
+    flags["error"] = failure is not None
     if failure is not None:
-        flags["error"] = True
         reasons.append(f"{failure['discipline']} failed: {failure['type']}: {failure['message']}")
     for k, v in flags.items():
         record[f"flag.{k}"] = bool(v)

@@ -123,15 +123,17 @@ def _mission(page, repo, data, prov):
 
 
 def _nominal(page, data):
-    from surromiss.mda.figures import FIGURES
+    from surromiss.mda.figures import builtin_figures, record_figures
 
     sec = page.section("Nominal design")
     rec = data["json"].get("nominal.json")
     if rec is None:
         sec.not_computed("nominal MDA", "the study holds no nominal record")
     else:
-        rows = []
-        for name, (_v, unit, desc) in FIGURES.items():
+        rows, known = [], builtin_figures()
+        for name in record_figures(rec):
+            var = known.get(name)
+            unit, desc = (var.unit, var.description) if var is not None else ("", "")
             v = _num(rec.get(name))
             if math.isnan(v):
                 rows.append({"figure of merit": name, "value": None, "unit": unit, "description": desc + " (not computed)"})

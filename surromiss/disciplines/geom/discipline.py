@@ -46,14 +46,14 @@ class GeometryMass(Discipline):
         Variable("mission.constraints.max_dynamic_pressure", "Pa", description="mission q limit", optional=True),
     )
     outputs = (
-        Variable("reference_area", "m^2", description="reference (planform) surface S_ref"),
+        Variable("reference_area", "m^2", description="reference (planform) surface S_ref", figure=True),
         Variable("wetted_area", "m^2", description="wetted area (body, exposed wing, fins)"),
         Variable("tps_area", "m^2", description="area covered by TPS (HASA)"),
         Variable("volume", "m^3", description="enclosed volume"),
-        Variable("mass", "kg", description="vehicle mass, Eq. 1 (payload included)"),
-        Variable("dry_mass", "kg", description="mass without payload"),
+        Variable("mass", "kg", description="vehicle mass, Eq. 1 (payload included)", figure=True),
+        Variable("dry_mass", "kg", description="dry mass: mass without payload (Eq. 1)", figure=True),
         Variable("mass_breakdown", "object", description="{component: kg}, Eq. 1"),
-        Variable("aerodynamic_density", "kg/m^3", description="AD = mass / volume"),
+        Variable("aerodynamic_density", "kg/m^3", description="aerodynamic density AD = mass / volume", figure=True),
         Variable("fineness_ratio", "-", description="L_ref / Diam"),
         Variable("wing_aspect_ratio", "-", description="b / c"),
     )

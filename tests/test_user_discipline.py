@@ -1,0 +1,78 @@
+"""A discipline of the user's, added through the mission file (``configuration.mda.replace``),
+reaches ``surromiss run --json``, the DOE's sample set and ``surromiss optimize`` through its
+declarations alone (no edit to the library)."""
+
+import json
+import textwrap
+
+import pandas as pd
+import pytest
+
+from surromiss.cli import main
+
+TOY = '''
+from surromiss.disciplines import Discipline, Flag, Variable
+
+
+class Ballast(Discipline):
+    """A toy: ballast mass that trims a centre-of-gravity shift (closed form)."""
+
+    name = "BALLAST"
+    inputs = (Variable("mass", "kg"), Variable("system.cog.dx", "m"))
+    outputs = (
+        Variable("ballast_mass", "kg", description="ballast that trims the cog shift", figure=True),
+        Variable("ballast_excessive", "-", description="ballast above 1 % of the mass",
+                 flag=Flag("too_much_ballast", when=True, message="ballast {ballast_mass:.0f} kg above 1 %")),
+    )
+
+    def compute(self, inputs):
+        ballast = 0.05 * inputs["mass"] * (inputs["system.cog.dx"] - 0.1) ** 2
+        return {"ballast_mass": ballast, "ballast_excessive": ballast > 0.01 * inputs["mass"]}
+'''
+
+
+@pytest.fixture
+def toy_mission(tmp_path, write_mission, monkeypatch):
+    (tmp_path / "toy_ballast.py").write_text(TOY)
+    monkeypatch.syspath_prepend(str(tmp_path))
+    return write_mission(("[configuration]\n", '[configuration]\nmda.replace = ["toy_ballast:Ballast"]\n'))
+
+
+def _ballast(mass, dx):
+    return 0.05 * mass * (dx - 0.1) ** 2
+
+
+def test_run_json_shows_the_toy_figure_and_flag(toy_mission, capsys):
+    assert main(["run", str(toy_mission), "--json", "--set", "system.cog.dx=-0.4 m"]) == 0
+    rec = json.loads(capsys.readouterr().out)
+    assert rec["ballast_mass"] == pytest.approx(_ballast(rec["mass"], -0.4), rel=1e-12)
+    # 0.05 * 26029 kg * 0.5^2 = 325 kg, above 1 % of the mass: the flag is up, with its reason
+    assert rec["flag.too_much_ballast"] is True and rec["feasible"] is False and "time.BALLAST" in rec
+    assert "ballast 325 kg above 1 %" in rec["reasons"]
+    assert main(["run", str(toy_mission)]) == 0  # the table lists it, with its unit and description
+    table = capsys.readouterr().out
+    assert "ballast_mass" in table and "ballast that trims the cog shift" in table
+
+
+def test_a_doe_sample_set_has_the_toy_columns(toy_mission, tmp_path, capsys):
+    repo = tmp_path / "repo"
+    assert main(["doe", str(toy_mission), "--n", "3", "--workers", "1", "--repo", str(repo), "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    frame = pd.read_parquet(next((repo / "doe").glob("*/samples.parquet")))
+    assert out["n_ok"] == 3 and len(frame) == 3
+    assert frame["ballast_mass"].to_numpy() == pytest.approx(
+        [_ballast(m, dx) for m, dx in zip(frame["mass"], frame["system.cog.dx"])], rel=1e-12)
+    assert "flag.too_much_ballast" in frame.columns
+
+
+def test_the_toy_figure_is_an_objective_of_optimize(toy_mission, tmp_path, capsys):
+    rc = main(["optimize", str(toy_mission), "--objectives", "minimize ballast_mass", "--constraints",
+               "not flag.too_much_ballast", "--budget", "8", "--n-init", "6", "--batch-size", "2",
+               "--out", str(tmp_path / "opt"), "--json"])
+    out = json.loads(capsys.readouterr().out)
+    assert rc == 0 and out["objectives"] == ["ballast_mass"] and out["n_evaluations"] == 8
+    best = min(f[0] for f in out["front"]["F"])
+    mass = 26029.0  # the HORUS-2B mission's given mass
+    # 8 true evaluations over dx in [-0.4, 0.4]: the best lies near dx = 0.1, the closed-form optimum
+    assert 0.0 <= best < _ballast(mass, -0.1) and best == pytest.approx(
+        _ballast(mass, out["front"]["X"][0][0]), rel=1e-9)
