@@ -134,16 +134,17 @@ class _Progress:
             print(f"    {text}", file=sys.stderr, flush=True)
 
 
-def _cfg(spec, key, default):
-    v = spec.nominal().get(key)
-    return default if v is None else v
+def _cfg(spec, key):
+    """The mission's ``configuration`` value (the validated spec holds the schema default when
+    the file is silent): the demo has no default of its own but :meth:`DemoSettings.quick`'s."""
+    return spec.nominal().get(key)
 
 
 def _study_goals(spec, nominal_record):
     """Objectives and constraints of the mission; objectives this MDA cannot compute (NaN at the
     nominal design, e.g. a discipline not installed) are replaced, and said so."""
-    objectives = list(_cfg(spec, "configuration.optimization.objectives", ()))
-    constraints = list(_cfg(spec, "configuration.optimization.constraints", ()))
+    objectives = list(_cfg(spec, "configuration.optimization.objectives") or ())
+    constraints = list(_cfg(spec, "configuration.optimization.constraints") or ())
     from surromiss.optimize import parse_constraint, parse_objective
 
     notes, kept = [], []
@@ -186,8 +187,8 @@ def _fit_surrogates(repo, sample_set, outputs, names, settings, spec, parents):
 
     X, Y = sample_set.arrays(outputs)
     ok = np.all(np.isfinite(Y), axis=1)
-    models = settings.models or ",".join(_cfg(spec, "configuration.surrogates.models", ("kriging", "rbf", "rsm")))
-    cv = settings.cv or int(_cfg(spec, "configuration.surrogates.cv", 5))
+    models = settings.models or ",".join(_cfg(spec, "configuration.surrogates.models"))
+    cv = settings.cv or int(_cfg(spec, "configuration.surrogates.cv"))
     if ok.sum() < max(cv, 4):
         return None, None, None, f"only {int(ok.sum())} samples with every output computed (need {max(cv, 4)})"
     cv = min(cv, int(ok.sum()))
@@ -262,9 +263,9 @@ def run_demo(mission=None, out_dir="surromiss-demo", settings: DemoSettings | No
 
         # 2. DOE of the full MDA
         t = time.perf_counter()
-        n_doe = settings.n_doe or int(_cfg(spec, "configuration.doe.n", 40))
-        seed = settings.seed if settings.seed is not None else int(_cfg(spec, "configuration.doe.seed", 0))
-        plan = _cfg(spec, "configuration.doe.plan", "lhs")
+        n_doe = settings.n_doe or int(_cfg(spec, "configuration.doe.n"))
+        seed = settings.seed if settings.seed is not None else int(_cfg(spec, "configuration.doe.seed"))
+        plan = _cfg(spec, "configuration.doe.plan")
         prog.step(f"DOE: {n_doe} x {spec.n_cases} MDA evaluations ({plan}, seed {seed}, {settings.workers} workers)")
         function = mda.as_function()  # workers get this MDA (26 kB pickled) instead of building theirs
         doe = run_doe(function, plan=plan, n=n_doe, seed=seed, runner=runner, store=repo,
@@ -282,7 +283,7 @@ def run_demo(mission=None, out_dir="surromiss-demo", settings: DemoSettings | No
 
         # 4-5. dynamic study, verified on the true MDA
         t = time.perf_counter()
-        budget = settings.budget or int(_cfg(spec, "configuration.optimization.budget", 60))
+        budget = settings.budget or int(_cfg(spec, "configuration.optimization.budget"))
         prog.step(f"dynamic NSGA-II study on {study_family or 'GP'} surrogates, from the {doe.n_ok} DOE samples: "
                   f"{budget} more true MDA evaluations, batches of {settings.batch_size}")
         from surromiss.surrogates import make_model

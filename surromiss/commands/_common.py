@@ -1,4 +1,10 @@
-"""Helpers shared by the sub-commands: JSON output and table printing."""
+"""Helpers shared by the sub-commands: mission-file defaults, JSON output and table printing.
+
+An option with a mission-file counterpart (``doe --n`` and ``configuration.doe.n``, ...) has
+``default=None`` in argparse: :func:`mission_setting` then gives the mission file's value, else
+the one default the schema declares (:func:`declared_default`), and :func:`default_help` says so
+in ``--help``. No command keeps a default of its own for such an option.
+"""
 
 from __future__ import annotations
 
@@ -7,6 +13,34 @@ import math
 import sys
 
 import numpy as np
+
+
+def declared_default(key: str):
+    """The default the mission schema declares for a dotted key (``configuration.doe.n``)."""
+    from surromiss.mission.schema import schema
+
+    node = schema()
+    for part in key.split("."):
+        node = node[part]
+    return node.default
+
+
+def mission_setting(spec, key: str, given=None):
+    """``given`` (a command-line value) unless None, else the mission file's value of ``key``,
+    else :func:`declared_default`."""
+    if given is not None:
+        return given
+    value = spec.nominal().get(key)
+    return declared_default(key) if value is None else value
+
+
+def default_help(text: str, key: str) -> str:
+    """``text`` followed by where the option's default comes from."""
+    value = declared_default(key)
+    shown = ", ".join(map(str, value)) if isinstance(value, (list, tuple)) else value
+    if isinstance(value, (list, tuple)):
+        shown = f"[{shown}]" if shown else "none"
+    return f"{text} (default: the mission file's {key}, else {shown})".replace("%", "%%")
 
 
 def _default(obj):

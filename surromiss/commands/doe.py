@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import sys
 
-from surromiss.commands._common import print_json, print_table
+from surromiss.commands._common import default_help, mission_setting, print_json, print_table
 from surromiss.errors import ConfigError
 
 
@@ -15,10 +15,10 @@ def register(subparsers):
                     "point (and every mission case) and store the sample set in the repository. "
                     "Running the same DOE again evaluates only the missing samples.")
     p.add_argument("file", help="mission file (TOML)")
-    p.add_argument("--n", type=int, default=100, help="number of design points (default 100)")
-    p.add_argument("--plan", default="lhs",
-                   help="lhs, sobol, halton, factorial, ccd, box-behnken or random (default lhs)")
-    p.add_argument("--seed", type=int, default=0, help="seed of the plan (default 0)")
+    p.add_argument("--n", type=int, default=None, help=default_help("number of design points", "configuration.doe.n"))
+    p.add_argument("--plan", default=None, help=default_help(
+        "lhs, sobol, halton, factorial, ccd, box-behnken or random", "configuration.doe.plan"))
+    p.add_argument("--seed", type=int, default=None, help=default_help("seed of the plan", "configuration.doe.seed"))
     p.add_argument("--workers", type=int, default=None,
                    help="worker processes (default: one per core; 1 = serial in this process)")
     p.add_argument("--scheduler", default=None, metavar="ADDRESS",
@@ -50,18 +50,20 @@ def run(args) -> int:
         raise ConfigError("--workers sets local workers; with a remote --scheduler the cluster "
                           "decides (drop one of the two)")
     spec = surromiss.load_mission(args.file)
+    n, plan, seed = (mission_setting(spec, f"configuration.doe.{key}", getattr(args, key))
+                     for key in ("n", "plan", "seed"))
     function = _build_function(spec)
     repo = Repository(args.repo)
     version = repo.save_mission(spec)
     runner = make_runner(workers=args.workers, scheduler=args.scheduler, timeout=args.timeout)
     try:
-        report = run_doe(function, plan=args.plan, n=args.n, seed=args.seed, runner=runner, store=repo,
+        report = run_doe(function, plan=plan, n=n, seed=seed, runner=runner, store=repo,
                          parents=[version["id"]], retry_failed=args.retry_failed,
                          progress=False if (args.no_progress or args.json) else None)
     finally:
         runner.close()
     out = dict(report.to_dict(), mission=spec.name, mission_version=version["version"],
-               mission_id=version["id"], plan=args.plan, seed=args.seed)
+               mission_id=version["id"], plan=plan, seed=seed)
     if args.json:
         print_json(out)
     else:

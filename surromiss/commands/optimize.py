@@ -14,7 +14,7 @@ import os
 import sys
 
 
-from surromiss.commands._common import print_json, print_table
+from surromiss.commands._common import default_help, mission_setting, print_json, print_table
 from surromiss.errors import ConfigError
 
 
@@ -25,17 +25,19 @@ def register(subparsers):
                     "evaluated on the true MDA (dynamic) or verify a subset (--static). The front "
                     "returned holds true evaluations only.")
     p.add_argument("file", help="mission file (TOML)")
-    p.add_argument("--objectives", nargs="+", default=None, metavar="OBJ",
-                   help="e.g. 'minimize dry_mass' 'maximize footprint_area' "
-                        "(default: configuration.optimization.objectives)")
-    p.add_argument("--constraints", nargs="*", default=None, metavar="CON",
-                   help="e.g. 'corridor_min_width >= 0' trimmable (default: the mission's)")
-    p.add_argument("--budget", type=int, default=None, help="true MDA evaluations (default: the mission's, else 200)")
-    p.add_argument("--static", action="store_true", help="static study: one fit, then verification")
+    p.add_argument("--objectives", nargs="+", default=None, metavar="OBJ", help=default_help(
+        "e.g. 'minimize dry_mass' 'maximize footprint_area'", "configuration.optimization.objectives"))
+    p.add_argument("--constraints", nargs="*", default=None, metavar="CON", help=default_help(
+        "e.g. 'corridor_min_width >= 0' 'not flag.untrimmable'", "configuration.optimization.constraints"))
+    p.add_argument("--budget", type=int, default=None,
+                   help=default_help("true MDA evaluations", "configuration.optimization.budget"))
+    p.add_argument("--mode", choices=("dynamic", "static"), default=None, help=default_help(
+        "dynamic: adaptive infill; static: one fit, then verification", "configuration.optimization.mode"))
+    p.add_argument("--static", dest="mode", action="store_const", const="static", help="the same as --mode static")
     p.add_argument("--n-init", type=int, default=None, help="initial DOE size (dynamic)")
     p.add_argument("--batch-size", type=int, default=5, help="infill points per iteration (default 5)")
     p.add_argument("--n-verify", type=int, default=10, help="designs verified by a static study (default 10)")
-    p.add_argument("--seed", type=int, default=None, help="seed (default: the mission's, else 0)")
+    p.add_argument("--seed", type=int, default=None, help=default_help("seed", "configuration.optimization.seed"))
     p.add_argument("--maps", action="store_true", help="also write performance maps over pairs of variables")
     p.add_argument("--cases", action="store_true",
                    help="mission with several cases: also compute the common feasible design space")
@@ -64,22 +66,13 @@ def _mission_function(spec):
 
 
 def _settings(args, spec):
-    cfg = spec.nominal()
+    def get(key):
+        return mission_setting(spec, f"configuration.optimization.{key}", getattr(args, key))
 
-    def get(key, default=None):
-        try:
-            return cfg.get(key, default)
-        except (AttributeError, TypeError):
-            return default
-
-    objectives = args.objectives or list(get("configuration.optimization.objectives", ()) or ())
+    objectives = list(get("objectives") or ())
     if not objectives:
         raise ConfigError("no objectives: give --objectives or configuration.optimization.objectives")
-    constraints = args.constraints if args.constraints is not None else list(
-        get("configuration.optimization.constraints", ()) or ())
-    budget = args.budget if args.budget is not None else int(get("configuration.optimization.budget", 200))
-    seed = args.seed if args.seed is not None else int(get("configuration.optimization.seed", 0) or 0)
-    return objectives, constraints, budget, seed
+    return objectives, list(get("constraints") or ()), int(get("budget")), int(get("seed")), get("mode")
 
 
 def run(args) -> int:
@@ -90,7 +83,7 @@ def run(args) -> int:
     from surromiss.optimize.result import write_json_atomic
 
     spec = surromiss.load_mission(args.file)
-    objectives, constraints, budget, seed = _settings(args, spec)
+    objectives, constraints, budget, seed, mode = _settings(args, spec)
     space = spec.design_space
     if space.n_var == 0:
         raise ConfigError(f"mission {spec.name!r} has no optimization parameter: nothing to optimise")
@@ -118,7 +111,7 @@ def run(args) -> int:
     kw = dict(budget=budget, seed=seed, runner=runner, as_dict=True, repository=repo, output_dir=args.out,
               name=getattr(spec, "name", "mission"), initial=initial, links=links, ref_point=args.ref_point)
     try:
-        if args.static:
+        if mode == "static":
             study = StaticStudy(study_function, space, objectives, constraints, n_verify=args.n_verify, **kw)
         else:
             study = DynamicStudy(study_function, space, objectives, constraints, n_init=args.n_init,
