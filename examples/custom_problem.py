@@ -76,7 +76,10 @@ def main(argv=None):
     p = argparse.ArgumentParser(description=__doc__)
     p.add_argument("--out", default="out", help="output folder (default out/)")
     p.add_argument("--n-intervals", type=int, default=40)
+    p.add_argument("--quick", action="store_true", help="reduced sizes (the test suite's): 20 intervals")
     args = p.parse_args(argv)
+    if args.quick:
+        args.n_intervals = 20
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     r = solve(build_problem(args.n_intervals), relaxed_start=True)

@@ -39,9 +39,9 @@ def main(argv=None):
     out.mkdir(parents=True, exist_ok=True)
     spec = load_mission(args.mission or example_mission())
     cfg = spec.nominal()
-    budget = args.budget or (10 if args.quick else int(cfg.get("configuration.optimization.budget", 60)))
+    budget = args.budget or (10 if args.quick else int(cfg["configuration.optimization.budget"]))
     objectives = list(cfg["configuration.optimization.objectives"])
-    constraints = list(cfg.get("configuration.optimization.constraints", ()))
+    constraints = list(cfg["configuration.optimization.constraints"])
     runner = ProcessRunner(n_workers=args.workers)
     try:
         study = DynamicStudy(MissionFunction(spec), spec.design_space, objectives, constraints, budget=budget,

@@ -28,7 +28,10 @@ def main(argv=None):
     p = argparse.ArgumentParser(description=__doc__)
     p.add_argument("--out", default="out", help="output folder (default out/)")
     p.add_argument("--n-intervals", type=int, default=80)
+    p.add_argument("--quick", action="store_true", help="reduced sizes (the test suite's): 40 intervals")
     args = p.parse_args(argv)
+    if args.quick:
+        args.n_intervals = 40
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     case = solve_case(n_intervals=args.n_intervals)

@@ -52,7 +52,11 @@ def main(argv=None):
     p.add_argument("--out", default="out", help="output folder (default out/)")
     p.add_argument("--n-down", type=int, default=6, help="downranges in the sweep")
     p.add_argument("--n-intervals", type=int, default=40)
+    p.add_argument("--quick", action="store_true",
+                   help="reduced sizes (the test suite's): 3 downranges, 30 intervals")
     args = p.parse_args(argv)
+    if args.quick:
+        args.n_down, args.n_intervals = 3, 30
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     fp, trim_line, values = fe_footprint()

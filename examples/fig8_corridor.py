@@ -24,7 +24,10 @@ def main(argv=None):
     ap.add_argument("--out", default="out")
     ap.add_argument("--alpha", type=float, default=40.0, help="constant angle of attack [deg]")
     ap.add_argument("--n", type=int, default=200, help="energy levels")
+    ap.add_argument("--quick", action="store_true", help="reduced sizes (the test suite's): 60 energy levels")
     args = ap.parse_args(argv)
+    if args.quick:
+        args.n = 60
     from surromiss.disciplines.corridor import CONSTRAINTS, Limits, Vehicle, entry_corridor
     from surromiss.disciplines.footprint import drag_profiles
     from surromiss.environment import US76, Planet

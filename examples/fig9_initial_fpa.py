@@ -23,7 +23,10 @@ def main(argv=None):
     ap.add_argument("--out", default="out")
     ap.add_argument("--nv", type=int, default=8)
     ap.add_argument("--ng", type=int, default=24)
+    ap.add_argument("--quick", action="store_true", help="reduced sizes (the test suite's): 4 x 12 grid")
     args = ap.parse_args(argv)
+    if args.quick:
+        args.nv, args.ng = 4, 12
     from surromiss.disciplines.base import schema_default
     from surromiss.disciplines.corridor import CorridorSettings, Limits, Vehicle
     from surromiss.environment import US76, Planet

@@ -59,18 +59,18 @@ def main(argv=None):
     t0 = time.perf_counter()
     spec = load_mission(args.mission or example_mission())
     cfg = spec.nominal()
-    n_doe = 10 if args.quick else int(cfg.get("configuration.doe.n", 40))
+    n_doe = 10 if args.quick else int(cfg["configuration.doe.n"])
     n_verify = 3 if args.quick else 8
     problem = make_spec(list(cfg["configuration.optimization.objectives"]),
-                        list(cfg.get("configuration.optimization.constraints", ())))
+                        list(cfg["configuration.optimization.constraints"]))
     outputs = [o.name for o in problem.objectives] + [c.name for c in problem.numeric_constraints]
     space = spec.design_space
     function = MissionFunction(spec)
     runner = ProcessRunner(n_workers=args.workers)
     try:
         with Repository(out / "repository") as repo:
-            doe = run_doe(function, plan=cfg.get("configuration.doe.plan", "lhs"), n=n_doe,
-                          seed=int(cfg.get("configuration.doe.seed", 0)), runner=runner, store=repo,
+            doe = run_doe(function, plan=cfg["configuration.doe.plan"], n=n_doe,
+                          seed=int(cfg["configuration.doe.seed"]), runner=runner, store=repo,
                           progress=False)
             X, Y = doe.sample_set.arrays(outputs)
         ok = np.all(np.isfinite(Y), axis=1)
