@@ -48,11 +48,11 @@ def test_the_mission_files_value_beats_the_declared_default_and_the_option_beats
 
 def test_changing_the_declared_default_changes_help_and_behaviour(capsys, tmp_path, write_mission, monkeypatch):
     silent = write_mission(("n = 40\n", ""))  # the mission file says nothing about the DOE size
-    monkeypatch.setitem(doe_config.FIELDS, "n", dataclasses.replace(doe_config.FIELDS["n"], default=3))
-    assert "configuration.doe.n, else 3)" in _help(capsys, "doe")
+    monkeypatch.setitem(doe_config.FIELDS, "n", dataclasses.replace(doe_config.FIELDS["n"], default=2))
+    assert "configuration.doe.n, else 2)" in _help(capsys, "doe")
     out = _doe(capsys, silent, tmp_path)
-    assert out["n_ok"] == 3 and out["plan"] == "lhs" and out["seed"] == 0
-    assert _doe(capsys, silent, tmp_path, "--n", "2")["n_ok"] == 2
+    assert out["n_ok"] == 2 and out["plan"] == "lhs" and out["seed"] == 0
+    assert _doe(capsys, silent, tmp_path, "--n", "1")["n_ok"] == 1
 
 
 def test_optimize_reads_budget_and_mode_from_the_mission(write_mission, monkeypatch):

@@ -47,6 +47,7 @@ def test_serial_doe_values_match_the_function(tmp_path):
     assert Repository(tmp_path).show(rep.set_id)["status"] == "complete"
 
 
+@pytest.mark.slow
 def test_same_sample_set_on_serial_process_and_dask(tmp_path):
     cases = [{"mission.target": "A"}, {"mission.target": "B"}]
     kwargs = dict(design_space=BRANIN_SPACE, plan="sobol", n=16, seed=3, cases=cases, progress=False)
@@ -98,6 +99,7 @@ _CHILD = textwrap.dedent("""
 """)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("sig", [signal.SIGKILL, signal.SIGINT])
 def test_killed_doe_resumes_without_duplicate_or_missing(tmp_path, sig):
     n = 40

@@ -94,6 +94,7 @@ def test_make_runner_choices():
     assert isinstance(r, DaskRunner) and r.address == "tcp://127.0.0.1:1"
 
 
+@pytest.mark.slow
 def test_dask_runner_on_local_cluster(dask_runner):
     _check_squares(dask_runner(square, range(12)), 12)
     info = dask_runner.client.scheduler_info()["workers"]

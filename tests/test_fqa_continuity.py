@@ -76,6 +76,7 @@ def _sweep(dxs):
     return np.array(alpha), np.array(cd), np.array(rows), np.array(valid)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("window", [(-0.40, -0.36), (-0.10, -0.06)])
 def test_horus_trim_line_continuous_in_cog_shift(window):
     # 41 values, 1 mm apart: there the low-Mach corridor edge moves by ~4 deg (4-5 grid steps of
@@ -90,6 +91,7 @@ def test_horus_trim_line_continuous_in_cog_shift(window):
     assert np.all(valid[:, rows[0]])
 
 
+@pytest.mark.slow
 def test_horus_trim_line_sweep_whole_range():
     dxs = np.linspace(-0.4, 0.4, 41)
     alpha, cd, rows, valid = _sweep(dxs)
@@ -115,6 +117,7 @@ def _horus_line(fqa, dx):
 _HORUS = AeroDatabase.from_csv("builtin:horus2b")
 
 
+@pytest.mark.slow
 def test_opening_corridor_takes_the_line_over_gradually():
     # near dx = -0.331 m a corridor opens at Mach 2.92 around alpha 25 deg, 11 deg below the
     # line of its neighbours: with min_corridor_width = 0 the line jumps there; with the default

@@ -35,6 +35,7 @@ def two_missions(X, case):
             "corridor_open": ok.astype(float)}
 
 
+@pytest.mark.slow
 def test_common_feasible_space_of_two_missions():
     out = common_feasible_space(two_missions, SPACE, [0, 1], ["minimize mass", "maximize range"], ["corridor_open"],
                                 n_samples=40, vectorized=True, seed=0, n_grid=11, pairs=[("a", "b")])
@@ -54,6 +55,7 @@ def test_common_feasible_space_of_two_missions():
     assert np.array_equal(m["values"]["common_feasible"] == 1.0, code == 3)
 
 
+@pytest.mark.slow
 def test_common_front_is_verified_on_every_case():
     out = common_feasible_space(two_missions, SPACE, [0, 1], ["minimize mass", "maximize range"], ["corridor_open"],
                                 n_samples=40, n_verify=5, vectorized=True, seed=1, pop_size=20, n_gen=15)

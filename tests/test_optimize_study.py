@@ -67,6 +67,7 @@ def test_every_returned_point_is_a_true_evaluation():
     assert set(res.predicted["source"]) <= {"infill", "cv"}
 
 
+@pytest.mark.slow
 def test_results_reproducible_with_a_seed():
     kw = dict(budget=20, n_init=8, batch_size=4, vectorized=True, **FAST)
     a = DynamicStudy(zdt1, BOX, OBJ, seed=3, **kw).run()
@@ -264,6 +265,7 @@ def test_objective_floors_need_several_distinct_designs_at_the_minimum():
     assert objective_floors(F, X, k=2)[1] == 0.1
 
 
+@pytest.mark.slow
 def test_three_objective_study_spreads_its_picks_over_reference_directions():
     obj = ["minimize f1", "minimize f2", "minimize f3"]
     default = DynamicStudy(dtlz2, (np.zeros(4), np.ones(4)), obj, budget=12, n_init=10, vectorized=True, seed=0,
@@ -283,6 +285,7 @@ def test_three_objective_study_spreads_its_picks_over_reference_directions():
     assert two.infill_.n_spread_ == 0 and not hasattr(two.infill_, "ref_dirs_")
 
 
+@pytest.mark.slow
 def test_a_larger_budget_does_not_change_the_first_evaluations():
     obj = ["minimize f1", "minimize f2", "minimize f3"]
     runs = [DynamicStudy(dtlz2, (np.zeros(4), np.ones(4)), obj, budget=b, n_init=10, n_spread=2, vectorized=True,

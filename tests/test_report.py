@@ -131,6 +131,7 @@ def test_pareto_and_capability_figures():
     np.testing.assert_allclose(np.asarray(pts)[:, 1], np.degrees(X[:, 1]))
 
 
+@pytest.mark.slow
 def test_write_discipline_plots_on_the_horus_mda(tmp_path, horus_path):
     from surromiss.mda import build_available_mda
     from surromiss.mission import load_mission

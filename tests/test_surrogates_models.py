@@ -149,6 +149,7 @@ def _branin(U):
             + 10 * (1 - 1 / (8 * np.pi)) * np.cos(x1) + 10)
 
 
+@pytest.mark.slow
 def test_kriging_matches_scikit_learn_gp_on_branin():
     """Issue 7: test nRMSE within 1.1 x scikit-learn's GP (ConstantKernel * RBF) on 50 LHS points."""
     from scipy.stats import qmc
@@ -250,6 +251,7 @@ def test_svr_fits_a_smooth_function():
     np.testing.assert_allclose(ours, ref, atol=1e-10)
 
 
+@pytest.mark.slow
 def test_ffnn_fits_and_ensemble_gives_std():
     pytest.importorskip("torch")
     X = _uniform(60, 2)

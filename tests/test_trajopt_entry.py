@@ -61,6 +61,7 @@ def test_crossrange_angle_is_latitude_for_an_equatorial_entry():
         pytest.approx(0.0, abs=1e-12)
 
 
+@pytest.mark.slow
 def test_horus_max_crossrange_coarse_mesh(horus):
     out = solve_max_crossrange(horus, US76(), Planet(), table11(n_intervals=30))
     # as stated: infeasible (the final point's load); reported, with the smallest relaxation
@@ -114,6 +115,7 @@ def test_fit_profile_recovers_a_polynomial_and_round_trips(tmp_path):
         fit_profile(e, y, degree=60)
 
 
+@pytest.mark.slow
 def test_trajectory_profiles_of_an_entry(horus):
     from surromiss.trajopt import solve
     from surromiss.trajopt.problems.crossrange import max_crossrange_problem
@@ -135,6 +137,7 @@ def _load_example(name):
     return mod
 
 
+@pytest.mark.slow
 def test_user_problem_outside_the_library():
     ex = _load_example("custom_problem")
     from surromiss.trajopt import solve

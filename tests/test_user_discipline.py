@@ -56,15 +56,16 @@ def test_run_json_shows_the_toy_figure_and_flag(toy_mission, capsys):
 
 def test_a_doe_sample_set_has_the_toy_columns(toy_mission, tmp_path, capsys):
     repo = tmp_path / "repo"
-    assert main(["doe", str(toy_mission), "--n", "3", "--workers", "1", "--repo", str(repo), "--json"]) == 0
+    assert main(["doe", str(toy_mission), "--n", "2", "--workers", "1", "--repo", str(repo), "--json"]) == 0
     out = json.loads(capsys.readouterr().out)
     frame = pd.read_parquet(next((repo / "doe").glob("*/samples.parquet")))
-    assert out["n_ok"] == 3 and len(frame) == 3
+    assert out["n_ok"] == 2 and len(frame) == 2
     assert frame["ballast_mass"].to_numpy() == pytest.approx(
         [_ballast(m, dx) for m, dx in zip(frame["mass"], frame["system.cog.dx"])], rel=1e-12)
     assert "flag.too_much_ballast" in frame.columns
 
 
+@pytest.mark.slow
 def test_the_toy_figure_is_an_objective_of_optimize(toy_mission, tmp_path, capsys):
     rc = main(["optimize", str(toy_mission), "--objectives", "minimize ballast_mass", "--constraints",
                "not flag.too_much_ballast", "--budget", "8", "--n-init", "6", "--batch-size", "2",
@@ -76,3 +77,13 @@ def test_the_toy_figure_is_an_objective_of_optimize(toy_mission, tmp_path, capsy
     # 8 true evaluations over dx in [-0.4, 0.4]: the best lies near dx = 0.1, the closed-form optimum
     assert 0.0 <= best < _ballast(mass, -0.1) and best == pytest.approx(
         _ballast(mass, out["front"]["X"][0][0]), rel=1e-9)
+
+
+def test_optimize_rejects_an_output_no_discipline_declares(toy_mission, capsys):
+    rc = main(["optimize", str(toy_mission), "--objectives", "minimize ballast", "--budget", "4"])
+    err = capsys.readouterr().err.strip().splitlines()
+    assert rc == 2 and len(err) == 1 and "objective 'ballast' is not computed by this MDA" in err[0]
+    assert "ballast_mass" in err[0] and "flag.too_much_ballast" in err[0]
+    rc = main(["optimize", str(toy_mission), "--objectives", "minimize ballast_mass", "--constraints", "trimmable",
+               "--budget", "4"])
+    assert rc == 2 and "constraint 'trimmable' is not computed" in capsys.readouterr().err

@@ -88,6 +88,7 @@ def run(args) -> int:
     if space.n_var == 0:
         raise ConfigError(f"mission {spec.name!r} has no optimization parameter: nothing to optimise")
     function = _mission_function(spec)
+    _check_names(function, objectives, constraints)
     n_cases = int(getattr(spec, "n_cases", 1))
     study_function = function
     if n_cases > 1:  # several missions: optimise the worst case over them
@@ -159,6 +160,19 @@ def run(args) -> int:
         print(f"{out['n_evaluations']} true evaluations, {len(rows)} points on the verified front, "
               f"{sum(out['front']['trusted'])} trusted", file=sys.stderr)
     return 0
+
+
+def _check_names(function, objectives, constraints):
+    """Objectives and constraints must name what the MDA's disciplines declare."""
+    mda = getattr(function, "mda", None)
+    if mda is None:
+        return
+    from surromiss.mda.figures import check_outputs
+    from surromiss.optimize import make_spec
+
+    problem = make_spec(objectives, constraints)
+    check_outputs(mda.disciplines, [o.name for o in problem.objectives], "objective")
+    check_outputs(mda.disciplines, [c.name for c in problem.constraints], "constraint")
 
 
 def _prior_samples(repo, ref, spec, study_function, space):

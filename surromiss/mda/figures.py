@@ -56,6 +56,24 @@ def record_figures(record) -> list:
     return [k for k in record if k not in RECORD_KEYS and not str(k).startswith(("flag.", "time.", "error."))]
 
 
+def record_outputs(disciplines) -> list:
+    """The numeric keys of the record an MDA of ``disciplines`` writes, timings aside: what a
+    study may name as an objective or a constraint."""
+    flags = [f"flag.{k}" for k in (*declared_flags(disciplines), *MDA_FLAGS)]
+    return [*declared_figures(disciplines), *flags, "feasible", "mda_iterations", "mda_converged"]
+
+
+def check_outputs(disciplines, names, what="output") -> None:
+    """ConfigError naming the first of ``names`` the MDA's record does not hold, and what it holds."""
+    from surromiss.errors import ConfigError
+
+    known = record_outputs(disciplines)
+    for name in names:
+        if name not in known and not str(name).startswith("time."):
+            raise ConfigError(f"{what} {name!r} is not computed by this MDA; its figures of merit and flags are: "
+                              f"{', '.join(known)}")
+
+
 def _num(v):
     if v is None:
         return math.nan
