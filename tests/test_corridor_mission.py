@@ -39,6 +39,7 @@ def test_ec_then_fe_from_the_mission_file(concrete):
     assert res["target_distance"] < 0
 
 
+@pytest.mark.slow
 def test_ec_computes_the_entry_fpa_when_absent(concrete):
     ec = EntryCorridorDiscipline(n_fpa=8)
     out = ec(_inputs(concrete, ec, **{"mission.entry.flight_path_angle": None}))

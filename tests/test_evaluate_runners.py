@@ -101,6 +101,7 @@ def test_dask_runner_on_local_cluster(dask_runner):
     assert len(info) == 2
 
 
+@pytest.mark.slow
 def test_dask_runner_records_error_and_timeout(dask_runner):
     res = dask_runner(misbehave, [2, 3, 5])
     assert res[0].value == 4

@@ -101,6 +101,7 @@ def test_duplicate_producers_rejected():
         build_graph([First(), Other()])
 
 
+@pytest.mark.slow
 def test_dsm_table_marks_couplings_and_pickles():
     mda = MDA([First(), Second(), Post()])
     dsm = mda.dsm()

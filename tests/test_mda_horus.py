@@ -41,6 +41,7 @@ def test_nominal_record(horus):
         assert rec[f"time.{name}"] > 0
 
 
+@pytest.mark.slow
 def test_deterministic_cached_and_picklable(horus):
     spec, mda = horus
     design = {"system.cog.dx": 0.1}
@@ -87,6 +88,7 @@ def test_user_discipline_replaces_builtin(horus):
     assert type(mda.disciplines[mda.names.index("FQA")]) is ConstantAlphaFQA
 
 
+@pytest.mark.slow
 def test_run_and_dsm_commands(horus_path, tmp_path, capsys):
     assert main(["run", str(horus_path), "--json"]) == 0
     rec = json.loads(capsys.readouterr().out)
@@ -100,6 +102,7 @@ def test_run_and_dsm_commands(horus_path, tmp_path, capsys):
     assert "not an optimization parameter" in capsys.readouterr().err
 
 
+@pytest.mark.slow
 def test_fqa_ec_loop_moves_the_trim_line_to_open_the_corridor(write_mission):
     # A 20 deg trim line closes the corridor (too little lift for the heat-flux limit); EC asks
     # FQA for more alpha where it is closed, and the loop converges on a line that opens it.

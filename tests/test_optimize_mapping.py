@@ -67,6 +67,7 @@ def test_common_front_is_verified_on_every_case():
     assert np.allclose(v["error"], v["worst_F_true"] - v["worst_F_pred"])
 
 
+@pytest.mark.slow
 def test_capability_map_writes_front_and_maps(tmp_path):
     def f(X):
         return two_missions(X, 0)

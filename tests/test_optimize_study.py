@@ -36,6 +36,7 @@ BOX = (np.zeros(3), np.ones(3))
 OBJ = ["minimize f1", "minimize f2"]
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("budget,batch", [(23, 4), (17, 10)])
 def test_budget_is_never_exceeded(budget, batch):
     calls = []
@@ -88,6 +89,7 @@ def test_hypervolume_improves_over_the_doe_on_zdt1():
     assert np.median(res.X[:, 1:]) < 0.1
 
 
+@pytest.mark.slow
 def test_failed_evaluations_are_recorded_and_never_returned():
     def f(x):
         if x[0] > 0.7:
@@ -104,6 +106,7 @@ def test_failed_evaluations_are_recorded_and_never_returned():
     assert any("untrimmable" in e for e in res.archive.errors if e)
 
 
+@pytest.mark.slow
 def test_constraints_and_flags_hold_on_the_returned_front():
     def f(X):
         out = zdt1(X)

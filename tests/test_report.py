@@ -212,6 +212,7 @@ def test_study_report_without_result_and_wrong_kind(tmp_path, horus_path):
             build_study_report(repo, mission["id"])
 
 
+@pytest.mark.slow
 def test_footprint_figure_with_histories():
     from surromiss.report.plots import footprint_figure
 

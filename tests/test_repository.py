@@ -180,6 +180,7 @@ def _doe_writer(root, queue, barrier):
         queue.put(repr(exc))
 
 
+@pytest.mark.slow
 def test_two_processes_filling_the_same_sample_set(tmp_path):
     ctx = mp.get_context("fork")  # real processes; fast to start
     queue = ctx.Queue()

@@ -1,5 +1,6 @@
 """scikit-learn protocol: estimator checks, clone, pipelines, searches."""
 
+import importlib.util
 import warnings
 
 import numpy as np
@@ -12,19 +13,26 @@ from surromiss.surrogates import FFNN, MARS, RBF, RSM, SVR, Kriging, make_model
 from surromiss.errors import ConfigError
 
 ESTIMATORS = [Kriging(n_restarts=0), RBF(), MARS(), SVR(C=1.0, gamma=0.2, epsilon=0.1), RSM()]
-try:  # FFNN fitting needs torch (optional extra)
-    import torch  # noqa: F401
+# FFNN fitting needs torch (optional extra; importing it alone takes seconds: the slow lane)
+TORCH_ESTIMATORS = ([FFNN(hidden_layer_sizes=(8,), max_epochs=2, random_state=0)]
+                    if importlib.util.find_spec("torch") else [])
 
-    ESTIMATORS.append(FFNN(hidden_layer_sizes=(8,), max_epochs=2, random_state=0))
-except ImportError:  # pragma: no cover
-    pass
+
+def _check(estimator, check):
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        check(estimator)
 
 
 @parametrize_with_checks(ESTIMATORS)
 def test_sklearn_estimator_checks(estimator, check):
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")
-        check(estimator)
+    _check(estimator, check)
+
+
+@pytest.mark.slow
+@parametrize_with_checks(TORCH_ESTIMATORS)
+def test_sklearn_estimator_checks_torch(estimator, check):
+    _check(estimator, check)
 
 
 def test_clone_and_params_round_trip():
