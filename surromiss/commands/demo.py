@@ -5,7 +5,7 @@ study -> verification on the true MDA -> HTML report. Progress on stderr; the la
 stdout is the report's path.
 """
 
-from surromiss.commands._common import print_json
+from surromiss.commands._common import default_help, print_json
 
 
 def register(sub):
@@ -14,13 +14,14 @@ def register(sub):
     p.add_argument("--out", default="surromiss-demo", metavar="DIR",
                    help="folder for the repository and report.html (default: surromiss-demo)")
     p.add_argument("--budget", type=int, default=None, metavar="N",
-                   help="true MDA evaluations of the dynamic study (default: the mission's)")
-    p.add_argument("--doe", type=int, default=None, metavar="N", help="DOE samples (default: the mission's)")
+                   help=default_help("true MDA evaluations of the dynamic study", "configuration.optimization.budget"))
+    p.add_argument("--doe", type=int, default=None, metavar="N",
+                   help=default_help("DOE samples", "configuration.doe.n"))
     p.add_argument("--workers", type=int, default=2, help="worker processes (default 2)")
     p.add_argument("--scheduler", default=None, metavar="ADDRESS",
                    help="run the MDA evaluations on a Dask cluster: a scheduler address (tcp://host:8786) "
                         "or 'local' for a local Dask cluster of --workers workers")
-    p.add_argument("--seed", type=int, default=None, help="random seed (default: the mission's)")
+    p.add_argument("--seed", type=int, default=None, help=default_help("random seed", "configuration.doe.seed"))
     p.add_argument("--quick", action="store_true", help="reduced sizes (under two minutes on two cores)")
     p.add_argument("--quiet", action="store_true", help="no progress on stderr")
     p.add_argument("--json", action="store_true", help="print JSON")
