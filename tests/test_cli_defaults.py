@@ -50,6 +50,9 @@ def test_changing_the_declared_default_changes_help_and_behaviour(capsys, tmp_pa
     silent = write_mission(("n = 40\n", ""))  # the mission file says nothing about the DOE size
     monkeypatch.setitem(doe_config.FIELDS, "n", dataclasses.replace(doe_config.FIELDS["n"], default=2))
     assert "configuration.doe.n, else 2)" in _help(capsys, "doe")
+    assert main(["show", str(silent), "--all", "--json"]) == 0
+    shown = {p["path"]: p for p in json.loads(capsys.readouterr().out)["parameters"]}
+    assert shown["configuration.doe.n"]["value"] == 2 and not shown["configuration.doe.n"]["given"]
     out = _doe(capsys, silent, tmp_path)
     assert out["n_ok"] == 2 and out["plan"] == "lhs" and out["seed"] == 0
     assert _doe(capsys, silent, tmp_path, "--n", "1")["n_ok"] == 1
