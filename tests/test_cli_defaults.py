@@ -1,16 +1,29 @@
 """The CLI's defaults come from the mission file, else from the one default the schema declares."""
 
 import argparse
-import dataclasses
 import json
+from dataclasses import dataclass
 
 import pytest
 
 from surromiss.cli import main
 from surromiss.commands._common import declared_default, mission_setting
 from surromiss.mission import load_mission
+from surromiss.disciplines.settings import setting
 from surromiss.mission.config import doe as doe_config
 from surromiss.mission.config import optimization as optimization_config
+
+
+@dataclass(frozen=True)
+class SmallDOE(doe_config.DOESettings):
+    """The same section with one default changed, in its one place."""
+
+    n: int = setting(2, low=1, doc="number of samples")
+
+
+@dataclass(frozen=True)
+class SmallBudget(optimization_config.OptimizationSettings):
+    budget: int = setting(11, low=1, doc="true MDA evaluations")
 
 
 def _help(capsys, *argv):
@@ -48,7 +61,7 @@ def test_the_mission_files_value_beats_the_declared_default_and_the_option_beats
 
 def test_changing_the_declared_default_changes_help_and_behaviour(capsys, tmp_path, write_mission, monkeypatch):
     silent = write_mission(("n = 40\n", ""))  # the mission file says nothing about the DOE size
-    monkeypatch.setitem(doe_config.FIELDS, "n", dataclasses.replace(doe_config.FIELDS["n"], default=2))
+    monkeypatch.setattr(doe_config, "SETTINGS", SmallDOE)
     assert "configuration.doe.n, else 2)" in _help(capsys, "doe")
     assert main(["show", str(silent), "--all", "--json"]) == 0
     shown = {p["path"]: p for p in json.loads(capsys.readouterr().out)["parameters"]}
@@ -71,7 +84,6 @@ def test_optimize_reads_budget_and_mode_from_the_mission(write_mission, monkeypa
     assert constraints == ["corridor_min_width >= 0"]
     args = parser.parse_args(["optimize", str(path), "--budget", "5", "--mode", "dynamic"])
     assert _settings(args, spec)[2:] == (5, 0, "dynamic")
-    monkeypatch.setitem(optimization_config.FIELDS, "budget",
-                        dataclasses.replace(optimization_config.FIELDS["budget"], default=11))
+    monkeypatch.setattr(optimization_config, "SETTINGS", SmallBudget)
     silent = load_mission(write_mission(("budget = 60\n", "")))
     assert _settings(parser.parse_args(["optimize", str(path)]), silent)[2] == 11
