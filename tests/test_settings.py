@@ -286,6 +286,7 @@ def test_settings_declaration_errors():
         setting([1, 2])
 
 
+@pytest.mark.slow
 def test_one_edit_of_a_declaration_reaches_show_the_discipline_and_the_docs(tmp_path):
     """Copy the package, change FQA's n_alpha default in its one declaration, and look everywhere."""
     shutil.copytree(ROOT / "surromiss", tmp_path / "surromiss", ignore=shutil.ignore_patterns("__pycache__"))
