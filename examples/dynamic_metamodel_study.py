@@ -48,7 +48,7 @@ def main(argv=None):
                              n_init=min(6 if args.quick else 12, budget),
                              batch_size=2 if args.quick else 8, runner=runner, as_dict=True,
                              pop_size=20 if args.quick else 60, n_gen=10 if args.quick else 60,
-                             seed=int(cfg.get("configuration.optimization.seed", 0)), name="dynamic example")
+                             seed=int(cfg["configuration.optimization.seed"]), name="dynamic example")
         result = study.run()
     finally:
         runner.close()

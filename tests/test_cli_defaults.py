@@ -8,6 +8,7 @@ import pytest
 
 from surromiss.cli import main
 from surromiss.commands._common import declared_default, mission_setting
+from surromiss.disciplines.base import schema_default
 from surromiss.mission import load_mission
 from surromiss.disciplines.settings import setting
 from surromiss.mission.config import doe as doe_config
@@ -24,6 +25,16 @@ class SmallDOE(doe_config.DOESettings):
 @dataclass(frozen=True)
 class SmallBudget(optimization_config.OptimizationSettings):
     budget: int = setting(11, low=1, doc="true MDA evaluations")
+
+
+@pytest.fixture
+def fresh_defaults(monkeypatch):
+    """The declared defaults are read once per process: read them again while a test swaps a
+    settings class, and after it has put it back (this teardown runs before monkeypatch's)."""
+    schema_default.cache_clear()
+    yield monkeypatch
+    monkeypatch.undo()
+    schema_default.cache_clear()
 
 
 def _help(capsys, *argv):
@@ -59,9 +70,11 @@ def test_the_mission_files_value_beats_the_declared_default_and_the_option_beats
     assert mission_setting(spec, "configuration.optimization.budget") == 60
 
 
-def test_changing_the_declared_default_changes_help_and_behaviour(capsys, tmp_path, write_mission, monkeypatch):
+def test_changing_the_declared_default_changes_help_and_behaviour(capsys, tmp_path, write_mission, fresh_defaults):
+    monkeypatch = fresh_defaults
     silent = write_mission(("n = 40\n", ""))  # the mission file says nothing about the DOE size
     monkeypatch.setattr(doe_config, "SETTINGS", SmallDOE)
+    schema_default.cache_clear()
     assert "configuration.doe.n, else 2)" in _help(capsys, "doe")
     assert main(["show", str(silent), "--all", "--json"]) == 0
     shown = {p["path"]: p for p in json.loads(capsys.readouterr().out)["parameters"]}
@@ -71,7 +84,8 @@ def test_changing_the_declared_default_changes_help_and_behaviour(capsys, tmp_pa
     assert _doe(capsys, silent, tmp_path, "--n", "1")["n_ok"] == 1
 
 
-def test_optimize_reads_budget_and_mode_from_the_mission(write_mission, monkeypatch):
+def test_optimize_reads_budget_and_mode_from_the_mission(write_mission, fresh_defaults):
+    monkeypatch = fresh_defaults
     from surromiss.commands.optimize import _settings, register
 
     parser = argparse.ArgumentParser()
@@ -85,5 +99,6 @@ def test_optimize_reads_budget_and_mode_from_the_mission(write_mission, monkeypa
     args = parser.parse_args(["optimize", str(path), "--budget", "5", "--mode", "dynamic"])
     assert _settings(args, spec)[2:] == (5, 0, "dynamic")
     monkeypatch.setattr(optimization_config, "SETTINGS", SmallBudget)
+    schema_default.cache_clear()
     silent = load_mission(write_mission(("budget = 60\n", "")))
     assert _settings(parser.parse_args(["optimize", str(path)]), silent)[2] == 11

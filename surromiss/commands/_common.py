@@ -17,12 +17,9 @@ import numpy as np
 
 def declared_default(key: str):
     """The default the mission schema declares for a dotted key (``configuration.doe.n``)."""
-    from surromiss.mission.schema import schema
+    from surromiss.disciplines.base import schema_default
 
-    node = schema()
-    for part in key.split("."):
-        node = node[part]
-    return node.default
+    return schema_default(key)
 
 
 def mission_setting(spec, key: str, given=None):
