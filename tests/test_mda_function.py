@@ -12,7 +12,8 @@ import pytest
 import surromiss
 from surromiss.cli import main
 from surromiss.mda import MissionFunction
-from surromiss.mda.figures import FIGURES, FLAGS, figures_of_merit
+from surromiss.mda.cases import builtin_disciplines
+from surromiss.mda.figures import figures_of_merit, record_outputs
 from surromiss.mda.function import function_outputs
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -35,8 +36,10 @@ def test_outputs_have_the_same_keys_for_a_failed_and_a_computed_design():
                                            "traceback": "Traceback ..."}, timings={}, total_time=0.1)
     a, b = function_outputs(ok, ["GEOM", "FQA"]), function_outputs(failed, ["GEOM", "FQA"])
     assert list(a) == list(b)
-    assert set(a) == set(FIGURES) | {f"flag.{f}" for f in FLAGS} | {
-        "feasible", "reasons", "mda_iterations", "mda_converged", "time.GEOM", "time.FQA", "time.total"}
+    # figures_of_merit without disciplines: the shipped disciplines' declarations
+    assert set(a) == set(record_outputs(builtin_disciplines().values())) | {
+        "reasons", "time.GEOM", "time.FQA", "time.total"}
+    assert {"mass", "footprint_area", "flag.untrimmable", "flag.error", "feasible", "mda_converged"} <= set(a)
     assert all(type(v) is float for k, v in a.items() if k != "reasons")
     assert a["mass"] == 1000.0 and a["feasible"] == 1.0 and a["reasons"] == "" and a["time.FQA"] == 0.25
     assert b["feasible"] == 0.0 and b["flag.error"] == 1.0 and math.isnan(b["mass"]) and math.isnan(b["time.FQA"])
