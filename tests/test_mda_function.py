@@ -68,6 +68,7 @@ def test_mission_function_is_picklable_and_describes_itself():
     assert len(two.cases) == 2
 
 
+@pytest.mark.slow
 def test_process_runner_gives_the_serial_values():
     from surromiss.evaluate import ProcessRunner
 
@@ -84,6 +85,7 @@ class _StopAfterDoe(Exception):
     pass
 
 
+@pytest.mark.slow
 def test_the_same_doe_from_the_cli_the_library_and_the_demo_is_the_same_sample_set(tmp_path, capsys, monkeypatch):
     import surromiss.optimize
     from surromiss.demo import DemoSettings, run_demo
