@@ -37,7 +37,8 @@ def _params(family):
     return {"random_state": 0} if "random_state" in MODELS[family]().get_params() else {}
 
 
-@pytest.mark.parametrize("family", list(MODELS))
+# ffnn imports torch (seconds on its own): the slow lane
+@pytest.mark.parametrize("family", [pytest.param(f, marks=pytest.mark.slow) if f == "ffnn" else f for f in MODELS])
 def test_round_trip_predicts_exactly(stored, family):
     repo, set_id, X, Y = stored
     res = cross_validate_models({family: make_model(family, **_params(family))}, X, Y, cv=3,
