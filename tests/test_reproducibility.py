@@ -35,6 +35,7 @@ def _designs(space, n, seed):
     return [{name: float(v) for name, v in zip(space.names, x)} for x in X]
 
 
+@pytest.mark.slow
 def test_a_design_gives_the_same_record_in_a_fresh_mda_and_after_other_designs():
     spec, f = _horus()
     designs = _designs(spec.design_space, 3, seed=1)
@@ -78,6 +79,7 @@ def _zdt1(X):
     return {"f1": X[:, 0], "f2": g * (1 - np.sqrt(X[:, 0] / g))}
 
 
+@pytest.mark.slow
 @pytest.mark.xfail(strict=True, reason=(
     "SurrogateSet (surromiss/optimize/problems.py) uses a given surrogate as it is: a Kriging with "
     "random_state=None draws its restart from OS entropy at every fit, so two runs of the same seed "
