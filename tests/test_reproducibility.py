@@ -80,11 +80,6 @@ def _zdt1(X):
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(strict=True, reason=(
-    "SurrogateSet (surromiss/optimize/problems.py) uses a given surrogate as it is: a Kriging with "
-    "random_state=None draws its restart from OS entropy at every fit, so two runs of the same seed "
-    "diverge (the demo passes make_model(study_family)); the study must seed a clone whose "
-    "random_state is None with its own seed"))
 def test_a_study_with_a_given_unseeded_surrogate_is_reproducible():
     kw = dict(budget=20, n_init=8, batch_size=4, vectorized=True, pop_size=20, n_gen=15, seed=3)
     box = (np.zeros(3), np.ones(3))
@@ -94,11 +89,6 @@ def test_a_study_with_a_given_unseeded_surrogate_is_reproducible():
     np.testing.assert_array_equal(a.archive.pred_F, b.archive.pred_F)
 
 
-@pytest.mark.xfail(strict=True, reason=(
-    "cross_validate_models (surromiss/surrogates/validation.py) builds its families with "
-    "make_model(name) and clones given models as they are: the kriging's restart is drawn from OS "
-    "entropy, so its scores (and the demo's best family and stored model) change run to run; "
-    "models whose random_state is None must get cross_validate_models' random_state"))
 def test_cross_validation_of_an_unseeded_kriging_is_reproducible():
     rng = np.random.default_rng(0)
     X = rng.random((30, 3))
@@ -106,3 +96,14 @@ def test_cross_validation_of_an_unseeded_kriging_is_reproducible():
     a = cross_validate_models("kriging", X, Y, cv=3)
     b = cross_validate_models("kriging", X, Y, cv=3)
     np.testing.assert_array_equal(a.scores["kriging"]["rmse"], b.scores["kriging"]["rmse"])
+
+
+def test_seeded_seeds_only_an_unseeded_estimator():
+    from surromiss.surrogates import seeded
+
+    own = Kriging(random_state=7)
+    assert seeded(own, 3) is own  # the user's seed wins
+    free = Kriging()
+    got = seeded(free, 3)
+    assert got is not free and got.random_state == 3 and free.random_state is None
+    assert seeded(free, None) is free

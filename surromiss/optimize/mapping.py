@@ -27,7 +27,7 @@ from surromiss.optimize.problems import archive_arrays
 from surromiss.optimize.spec import make_spec
 from surromiss.sampling import unit_sample
 from surromiss.surrogates._base import limit_threads
-from surromiss.surrogates import PerOutputRows
+from surromiss.surrogates import PerOutputRows, seeded
 
 log = logging.getLogger(__name__)
 
@@ -37,7 +37,8 @@ class OutputModels:
 
     def __init__(self, space, names, surrogate=None, classifier=None, random_state=None):
         self.space, self.names = space, tuple(names)
-        self.model = PerOutputRows(study_kriging(random_state=random_state) if surrogate is None else surrogate)
+        self.model = PerOutputRows(study_kriging(random_state=random_state) if surrogate is None
+                                   else seeded(surrogate, random_state))
         self.feasibility = FeasibilityModel(classifier, random_state)
 
     def fit(self, X, values, feasible):

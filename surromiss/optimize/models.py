@@ -15,7 +15,7 @@ from scipy.stats import norm
 from sklearn.base import clone
 
 from surromiss.errors import ConfigError
-from surromiss.surrogates import Kriging
+from surromiss.surrogates import Kriging, seeded
 
 log = logging.getLogger(__name__)
 # Length-scale cap of the studies' default objective kriging, in units of each variable's range
@@ -73,7 +73,7 @@ class FeasibilityModel:
             return self
         self.constant_ = None
         if self.classifier is not None:
-            self.model_ = clone(self.classifier).fit(X, feasible.astype(int))
+            self.model_ = clone(seeded(self.classifier, self.random_state)).fit(X, feasible.astype(int))
         else:
             if self.model_ is None:
                 self.model_ = study_kriging(kernel="matern32", random_state=self.random_state)

@@ -17,7 +17,7 @@ from surromiss.errors import ConfigError
 from surromiss.optimize.evaluation import Archive, ExpensiveFunction
 from surromiss.optimize.models import (CONSTRAINT_LENGTH_SCALE_MAX, OBJECTIVE_LENGTH_SCALE_MAX, FeasibilityModel,
                                        study_kriging)
-from surromiss.surrogates import PerOutputRows
+from surromiss.surrogates import PerOutputRows, seeded
 
 PENALTY = 1e10
 
@@ -66,7 +66,7 @@ class SurrogateSet:
             f_est = study_kriging(OBJECTIVE_LENGTH_SCALE_MAX, random_state=random_state)
             g_est = study_kriging(CONSTRAINT_LENGTH_SCALE_MAX, warm_start=False, random_state=random_state)
         else:
-            f_est = g_est = surrogate
+            f_est = g_est = seeded(surrogate, random_state)
         self.f_model = PerOutputRows(f_est)
         self.g_model = PerOutputRows(g_est) if spec.numeric_constraints else None
         self.p_model = FeasibilityModel(classifier, random_state)

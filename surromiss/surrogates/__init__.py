@@ -5,7 +5,7 @@ Families (all scikit-learn estimators, multi-output, scaling inside): :class:`Kr
 :func:`make_model` maps the command-line names to them.
 """
 
-from surromiss.surrogates._base import NaNTargetWarning, Surrogate
+from surromiss.surrogates._base import NaNTargetWarning, Surrogate, seeded
 from surromiss.surrogates.ffnn import FFNN
 from surromiss.surrogates.kriging import Kriging
 from surromiss.surrogates.mars import MARS
@@ -51,4 +51,4 @@ from surromiss.surrogates.validation import (  # noqa: E402
 
 __all__ = ["Surrogate", "NaNTargetWarning", "Kriging", "RBF", "MARS", "SVR", "FFNN", "RSM",
            "MODELS", "make_model", "cross_validate_models", "CVResult", "metrics", "METRICS",
-           "WeightedEnsemble", "model_files", "model_from_files", "PerOutputRows"]
+           "WeightedEnsemble", "model_files", "model_from_files", "PerOutputRows", "seeded"]

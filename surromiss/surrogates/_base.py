@@ -278,6 +278,21 @@ class Surrogate(RegressorMixin, BaseEstimator):
         return tags
 
 
+def seeded(estimator, random_state):
+    """``estimator``, or a clone of it seeded with ``random_state`` when its own seed is None.
+
+    A study or a cross-validation run is reproducible only if every model it fits is seeded
+    (kriging's random restarts otherwise draw from the operating system's entropy); an explicit
+    seed of the user's is kept.
+    """
+    from sklearn.base import clone
+
+    params = estimator.get_params(deep=False) if hasattr(estimator, "get_params") else {}
+    if random_state is None or "random_state" not in params or params["random_state"] is not None:
+        return estimator
+    return clone(estimator).set_params(random_state=random_state)
+
+
 def chunks(n, size):
     """Yield slices covering ``range(n)`` in blocks of ``size``."""
     for start in range(0, n, size):

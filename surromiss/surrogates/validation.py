@@ -20,7 +20,7 @@ import numpy as np
 from sklearn.base import clone
 from sklearn.model_selection import KFold, LeaveOneOut, cross_val_predict
 
-from surromiss.surrogates._base import NaNTargetWarning, Surrogate, check_choice, check_int
+from surromiss.surrogates._base import NaNTargetWarning, Surrogate, check_choice, check_int, seeded
 
 log = logging.getLogger(__name__)
 
@@ -180,7 +180,7 @@ def cross_validate_models(models, X, Y, *, cv=5, random_state=0, reuse_hyperpara
     -------
     CVResult
     """
-    est = _as_estimators(models)
+    est = {k: seeded(m, random_state) for k, m in _as_estimators(models).items()}
     X = np.asarray(X, float)
     Y = np.asarray(Y, float)
     Y2 = Y.reshape(len(Y), -1)
