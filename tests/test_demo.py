@@ -132,7 +132,7 @@ def test_demo_settings_are_validated():
 @needs_chromium
 def test_report_in_a_headless_browser(demo, tmp_path):
     check, console = browser_check(demo.report, tmp_path)
-    assert check["sections"] == 9
+    assert check["sections"] == 10                   # nine of the report and the chain of ids
     assert check["images"] >= 6                      # DSM, FQA, corridor, capability, parity, residuals, Pareto...
     assert check["bad"] == [], f"images that did not decode: {check['bad']}"
     assert check["errors"] == []
