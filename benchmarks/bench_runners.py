@@ -140,8 +140,8 @@ def main(argv=None):
     from surromiss.evaluate.toys import branin
 
     with tempfile.TemporaryDirectory() as tmp:
-        wall, rep = _timed(lambda: run_doe(branin, {"x1": (-5, 10), "x2": (0, 15)}, "sobol", 512, 0,
-                                           pr, tmp, progress=False))
+        wall, rep = _timed(lambda: run_doe(branin, {"x1": (-5, 10), "x2": (0, 15)}, plan="sobol", n=512, seed=0,
+                                           runner=pr, store=tmp, progress=False))
         ov["run_doe+ProcessRunner"] = 1e3 * wall / rep.n_total
     pr.close()
     dr.close()

@@ -102,9 +102,10 @@ def _check_n(n, plan, allow_none=False):
     return int(n)
 
 
-def _check_seed(seed):
+def _check_seed(seed, plan):
     if seed is None:
-        raise ConfigError("The 'seed' parameter must be an int >= 0 (plans are reproducible), got None.")
+        raise ConfigError(f"The 'seed' parameter of the {plan!r} plan must be an int >= 0 (plans are "
+                          f"reproducible), got None.")
     if isinstance(seed, bool) or not isinstance(seed, Integral) or seed < 0:
         raise ConfigError(f"The 'seed' parameter must be an int >= 0, got {seed!r}.")
     return int(seed)
@@ -120,7 +121,7 @@ def _normalise_plan(plan) -> str:
     return key
 
 
-def sample(plan, bounds, n, seed=0, **options) -> np.ndarray:
+def sample(plan, bounds, n, *, seed=None, **options) -> np.ndarray:
     """Draw the design points of a sampling plan inside ``bounds``.
 
     Parameters
@@ -133,8 +134,11 @@ def sample(plan, bounds, n, seed=0, **options) -> np.ndarray:
     n : int or None
         Number of points. ``None`` is accepted by ``factorial`` (with ``levels``), ``ccd``
         and ``box-behnken`` (one centre point).
-    seed : int, default 0
-        Seed of the random generator; the plan is a pure function of its arguments.
+    seed : int >= 0 or None
+        Seed of the random generator; the plan is a pure function of its arguments. Required
+        by the random plans (``lhs``, ``sobol``, ``halton``, ``random``): there is no generic
+        default, the caller passes its own (``surromiss doe`` the mission's
+        ``configuration.doe.seed``). The structured plans take none.
     **options
         Plan options (unknown ones raise :class:`ConfigError`).
 
@@ -148,12 +152,11 @@ def sample(plan, bounds, n, seed=0, **options) -> np.ndarray:
     return b[:, 0] + unit * (b[:, 1] - b[:, 0])
 
 
-def unit_sample(plan, d, n, seed=0, **options) -> np.ndarray:
+def unit_sample(plan, d, n, *, seed=None, **options) -> np.ndarray:
     """Like :func:`sample` on the unit cube ``[0, 1]**d``."""
     key = _normalise_plan(plan)
     if isinstance(d, bool) or not isinstance(d, Integral) or d < 1:
         raise ConfigError(f"The dimension must be an int >= 1, got {d!r}.")
-    seed = _check_seed(seed)
     unknown = set(options) - _OPTIONS[key]
     if unknown:
         allowed = ", ".join(sorted(_OPTIONS[key])) or "none"
@@ -162,6 +165,8 @@ def unit_sample(plan, d, n, seed=0, **options) -> np.ndarray:
             f"allowed: {allowed}.")
     structured = key in ("factorial", "ccd", "box-behnken")
     n = _check_n(n, key, allow_none=structured)
+    if not structured:
+        seed = _check_seed(seed, key)
     if key == "lhs":
         return _lhs_maximin(d, n, seed, **options)
     if key == "sobol":

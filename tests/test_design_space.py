@@ -124,7 +124,7 @@ def test_doe_and_study_use_the_same_class(tmp_path, horus_path):
     from surromiss.evaluate.toys import QuadraticMDA
 
     spec = surromiss.load_mission(horus_path)
-    doe = Doe(QuadraticMDA(), spec.design_space, "lhs", 4, 0)
+    doe = Doe(QuadraticMDA(), spec.design_space, plan="lhs", n=4, seed=0)
     assert doe.space == spec.design_space
     assert DesignSpace.from_dict(doe.definition()["design_space"]) == spec.design_space
 
@@ -138,7 +138,8 @@ def test_report_shows_the_design_variables_in_the_units_of_the_stored_space(tmp_
     spec = surromiss.load_mission(horus_path)
     with Repository(tmp_path / "repo") as repo:
         mission = repo.save_mission(spec)
-        doe = run_doe(QuadraticMDA(), spec.design_space, "lhs", 4, 0, SerialRunner(), repo, progress=False)
+        doe = run_doe(QuadraticMDA(), spec.design_space, plan="lhs", n=4, seed=0, runner=SerialRunner(),
+                      store=repo, progress=False)
         assert DesignSpace.from_dict(doe.sample_set.manifest["design_space"]) == spec.design_space
         result = {"variable_names": list(spec.design_space.names), "objective_names": ["f"],
                   "front": {"X": [[0.1, -0.02]], "F": [[1.0]], "trusted": [True]},

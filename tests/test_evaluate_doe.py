@@ -27,7 +27,7 @@ def _data(frame):
 
 
 def test_serial_doe_values_match_the_function(tmp_path):
-    rep = run_doe(branin, BRANIN_SPACE, "lhs", 30, seed=1, runner=SerialRunner(), store=tmp_path)
+    rep = run_doe(branin, BRANIN_SPACE, plan="lhs", n=30, seed=1, runner=SerialRunner(), store=tmp_path)
     df = rep.frame
     x = sample("lhs", [BRANIN_SPACE["x1"], BRANIN_SPACE["x2"]], 30, seed=1)
     np.testing.assert_array_equal(df[["x1", "x2"]].to_numpy(), x)
@@ -67,25 +67,25 @@ def test_same_sample_set_on_serial_process_and_dask(tmp_path):
 
 
 def test_rerun_evaluates_only_missing_and_retry_failed(tmp_path):
-    first = run_doe(branin, BRANIN_SPACE, "halton", 20, 0, SerialRunner(), tmp_path)
-    again = run_doe(branin, BRANIN_SPACE, "halton", 20, 0, SerialRunner(), tmp_path)
+    first = run_doe(branin, BRANIN_SPACE, plan="halton", n=20, seed=0, runner=SerialRunner(), store=tmp_path)
+    again = run_doe(branin, BRANIN_SPACE, plan="halton", n=20, seed=0, runner=SerialRunner(), store=tmp_path)
     assert again.set_id == first.set_id and again.n_evaluated == 0 and again.n_existing == 20
-    retry = run_doe(branin, BRANIN_SPACE, "halton", 20, 0, SerialRunner(), tmp_path,
+    retry = run_doe(branin, BRANIN_SPACE, plan="halton", n=20, seed=0, runner=SerialRunner(), store=tmp_path,
                     retry_failed=True)
     assert retry.n_evaluated == first.n_failed > 0
     assert len(retry.frame) == 20 and retry.frame["sample_id"].is_unique
     assert len(retry.sample_set.manifest["runs"]) == 3
-    other = run_doe(branin, BRANIN_SPACE, "halton", 20, 1, SerialRunner(), tmp_path)
+    other = run_doe(branin, BRANIN_SPACE, plan="halton", n=20, seed=1, runner=SerialRunner(), store=tmp_path)
     assert other.set_id != first.set_id  # the seed is part of the address
 
 
 def test_doe_validation(tmp_path):
     with pytest.raises(ConfigError, match=r"variable .x1.: bounds must be finite with lower < upper, got \[1.0, 0.0\]"):
-        run_doe(branin, {"x1": (1, 0)}, "lhs", 5, 0, SerialRunner(), tmp_path)
+        run_doe(branin, {"x1": (1, 0)}, plan="lhs", n=5, seed=0, runner=SerialRunner(), store=tmp_path)
     with pytest.raises(ConfigError, match="flush_every"):
-        run_doe(branin, BRANIN_SPACE, "lhs", 5, 0, SerialRunner(), tmp_path, flush_every=0)
+        run_doe(branin, BRANIN_SPACE, plan="lhs", n=5, seed=0, runner=SerialRunner(), store=tmp_path, flush_every=0)
     with pytest.raises(ConfigError, match="Unknown sampling plan"):
-        Doe(branin, BRANIN_SPACE, "latin")
+        Doe(branin, BRANIN_SPACE, plan="latin", n=5, seed=0)
 
 
 _CHILD = textwrap.dedent("""
@@ -94,7 +94,7 @@ _CHILD = textwrap.dedent("""
     from surromiss.evaluate.toys import BRANIN_SPACE, SlowBranin
     root, log, n = sys.argv[1], sys.argv[2], int(sys.argv[3])
     with ProcessRunner(n_workers=2) as runner:
-        run_doe(SlowBranin(0.08, log), BRANIN_SPACE, "lhs", n, 5, runner, root,
+        run_doe(SlowBranin(0.08, log), BRANIN_SPACE, plan="lhs", n=n, seed=5, runner=runner, store=root,
                 flush_every=1, progress=False)
 """)
 
@@ -107,7 +107,7 @@ def test_killed_doe_resumes_without_duplicate_or_missing(tmp_path, sig):
     env = dict(os.environ, PYTHONPATH=os.getcwd())
     child = subprocess.Popen([sys.executable, "-c", _CHILD, str(tmp_path), str(log_path), str(n)],
                              env=env, stderr=subprocess.PIPE, start_new_session=True)
-    doe = Doe(SlowBranin(0.08, str(log_path)), BRANIN_SPACE, "lhs", n, 5)
+    doe = Doe(SlowBranin(0.08, str(log_path)), BRANIN_SPACE, plan="lhs", n=n, seed=5)
     parts = tmp_path / "doe" / doe.id / "parts"
     deadline = time.monotonic() + 60
     while time.monotonic() < deadline:
@@ -143,14 +143,15 @@ def test_killed_doe_resumes_without_duplicate_or_missing(tmp_path, sig):
 
 
 def test_progress_bar_shows_rate_and_eta_on_stderr(tmp_path, capsys):
-    run_doe(SlowBranin(0.04), BRANIN_SPACE, "random", 20, 0, SerialRunner(), tmp_path, progress=True)
+    run_doe(SlowBranin(0.04), BRANIN_SPACE, plan="random", n=20, seed=0, runner=SerialRunner(),
+            store=tmp_path, progress=True)
     err = capsys.readouterr().err
     assert "20/20" in err and "sample/s" in err
     assert "<" in err  # elapsed<remaining (the ETA)
 
 
 def test_arrays_for_fitting(tmp_path):
-    rep = run_doe(branin, BRANIN_SPACE, "lhs", 12, 0, SerialRunner(), tmp_path)
+    rep = run_doe(branin, BRANIN_SPACE, plan="lhs", n=12, seed=0, runner=SerialRunner(), store=tmp_path)
     X, Y = rep.sample_set.arrays(["f", "g"])
     assert X.shape == (rep.n_ok, 2) and Y.shape == (rep.n_ok, 2)
     np.testing.assert_allclose(Y[:, 1], X[:, 0] - X[:, 1])

@@ -29,7 +29,7 @@ SPACE = DesignSpace(("a", "b"), (0.0, -1.0), (2.0, 1.0), units=("m", "-"))
 def sample_set(tmp_path):
     repo = Repository(tmp_path / "repo")
     mission = repo.save_mission({"a": {"kind": "optimization", "lower": 0.0, "upper": 2.0}}, name="toy")
-    doe = run_doe(_toy, SPACE, "lhs", 20, 0, SerialRunner(), repo, parents=[mission["id"]])
+    doe = run_doe(_toy, SPACE, plan="lhs", n=20, seed=0, runner=SerialRunner(), store=repo, parents=[mission["id"]])
     repo.close()
     return tmp_path / "repo", doe.set_id, mission["id"]
 

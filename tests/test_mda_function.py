@@ -100,8 +100,9 @@ def test_the_same_doe_from_the_cli_the_library_and_the_demo_is_the_same_sample_s
     spec = surromiss.load_mission(HORUS)
     with Repository(tmp_path / "lib") as repo:
         version = repo.save_mission(spec)
-        lib = run_doe(MissionFunction(spec), n=n, runner=SerialRunner(), store=repo, parents=[version["id"]],
-                      progress=False)
+        c = spec.nominal()  # the mission's plan and seed, as surromiss doe takes them
+        lib = run_doe(MissionFunction(spec), plan=c["configuration.doe.plan"], n=n, seed=c["configuration.doe.seed"],
+                      runner=SerialRunner(), store=repo, parents=[version["id"]], progress=False)
 
     def stop(*args, **kwargs):  # the demo's DOE is stored before its study starts
         raise _StopAfterDoe

@@ -280,8 +280,8 @@ def test_study_report_chain_comes_from_the_catalogue_parents(tmp_path):
 
     with Repository(tmp_path / "repo") as repo:
         mission = repo.save_mission({"a": {"kind": "optimization", "lower": 0.0, "upper": 2.0}}, name="toy")
-        doe = run_doe(f, {"a": (0.0, 2.0), "b": (0.0, 1.0)}, "lhs", 12, 0, SerialRunner(), repo,
-                      parents=[mission["id"]])
+        doe = run_doe(f, {"a": (0.0, 2.0), "b": (0.0, 1.0)}, plan="lhs", n=12, seed=0,
+                      runner=SerialRunner(), store=repo, parents=[mission["id"]])
         X, Y = doe.sample_set.arrays(["f1", "f2"])
         res = cross_validate_models("rsm", X, Y, cv=3, input_names=["a", "b"], output_names=["f1", "f2"])
         model = repo.save_model(make_model("rsm").fit(X, Y), cv_result=res, parents=[doe.set_id])

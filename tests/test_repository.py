@@ -73,7 +73,7 @@ def test_flatten_and_diff():
 
 def test_artifacts_content_addressed_linked_and_verified(tmp_path):
     repo = Repository(tmp_path)
-    doe = run_doe(branin, BRANIN_SPACE, "lhs", 10, 0, SerialRunner(), repo)
+    doe = run_doe(branin, BRANIN_SPACE, plan="lhs", n=10, seed=0, runner=SerialRunner(), store=repo)
     files = {"model.npz": b"\x00weights", "accuracy.json": b'{"r2": 0.98}'}
     m1 = repo.save_artifact("model", "kriging", files, meta={"family": "kriging"}, parents=[doe.set_id])
     m2 = repo.save_artifact("model", "kriging", files, meta={"family": "kriging"}, parents=[doe.set_id])
@@ -118,7 +118,7 @@ def test_corrupt_and_foreign_files_give_clear_errors(tmp_path):
 
     good = tmp_path / "good"
     repo = Repository(good)
-    doe = run_doe(branin, BRANIN_SPACE, "lhs", 10, 0, SerialRunner(), repo)
+    doe = run_doe(branin, BRANIN_SPACE, plan="lhs", n=10, seed=0, runner=SerialRunner(), store=repo)
     ss = repo.sample_set(doe.set_id)
     (ss.path / "samples.parquet").write_bytes(b"PAR1 garbage")
     with pytest.raises(StoreError, match="samples.parquet is corrupt or not a Parquet file"):
@@ -174,7 +174,8 @@ def test_two_concurrent_writer_processes_lose_nothing(tmp_path):
 def _doe_writer(root, queue, barrier):
     try:
         barrier.wait(timeout=60)
-        rep = run_doe(branin, BRANIN_SPACE, "sobol", 64, 2, SerialRunner(), root, flush_every=4)
+        rep = run_doe(branin, BRANIN_SPACE, plan="sobol", n=64, seed=2, runner=SerialRunner(), store=root,
+                      flush_every=4)
         queue.put(rep.n_evaluated)
     except BaseException as exc:
         queue.put(repr(exc))
@@ -192,7 +193,7 @@ def test_two_processes_filling_the_same_sample_set(tmp_path):
     for p in procs:
         p.join(timeout=30)
     assert all(isinstance(v, int) for v in got), got
-    rep = run_doe(branin, BRANIN_SPACE, "sobol", 64, 2, SerialRunner(), tmp_path)
+    rep = run_doe(branin, BRANIN_SPACE, plan="sobol", n=64, seed=2, runner=SerialRunner(), store=tmp_path)
     assert rep.n_evaluated == 0
     df = rep.frame
     assert len(df) == 64 and df["sample_id"].is_unique

@@ -25,7 +25,7 @@ SPACE = DesignSpace(("a", "b"), (0.0, -1.0), (2.0, 1.0), nominal=(1.5, 0.0), uni
 @pytest.fixture(scope="module")
 def stored(tmp_path_factory):
     repo = Repository(tmp_path_factory.mktemp("repo"))
-    doe = run_doe(_toy, SPACE, "lhs", 24, 0, SerialRunner(), repo)
+    doe = run_doe(_toy, SPACE, plan="lhs", n=24, seed=0, runner=SerialRunner(), store=repo)
     X, Y = doe.sample_set.arrays(["f", "g"])
     return repo, doe.set_id, X, Y
 

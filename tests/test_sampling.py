@@ -103,6 +103,8 @@ def test_expand_cases_point_major():
     (dict(plan="sobol", bounds=[[0, 1]], n=4, levels=2), "Unknown option"),
     (dict(plan="ccd", bounds=[[0, 1]] * 2, n=5), "n must be >= 9"),
     (dict(plan="lhs", bounds=[[0, 1]], n=5, seed=-1), "'seed' parameter must be an int >= 0"),
+    (dict(plan="sobol", bounds=[[0, 1]], n=4), "'seed' parameter of the 'sobol' plan must be an int >= 0 "
+                                                "\\(plans are reproducible\\), got None"),
     (dict(plan="lhs", bounds=[[0, np.inf]], n=5), "finite"),
 ])
 def test_bad_input_raises_config_error(kwargs, match):

@@ -107,7 +107,7 @@ def _outputs(value, reserved) -> dict:
 class Doe:
     """A DOE definition; :meth:`run` evaluates it (see :func:`run_doe` for the parameters)."""
 
-    def __init__(self, function: Callable, design_space=None, plan="lhs", n=100, seed=0, *,
+    def __init__(self, function: Callable, design_space=None, *, plan, n, seed,
                  cases=None, plan_options=None, name=None, source=None, parents=()):
         if not callable(function):
             raise ConfigError(f"The DOE function must be callable, got {type(function).__name__}.")
@@ -166,7 +166,7 @@ class Doe:
         return _run(self, runner, store, retry_failed, progress, flush_every, flush_interval)
 
 
-def run_doe(function, design_space=None, plan="lhs", n=100, seed=0, runner=None, store=None, *,
+def run_doe(function, design_space=None, *, plan, n, seed, runner=None, store=None,
             cases=None, plan_options=None, name=None, source=None, parents=(), retry_failed=False,
             progress=None, flush_every=50, flush_interval=5.0) -> DoeReport:
     """Evaluate ``function`` on a sampling plan and store the sample set (resumable).
@@ -183,8 +183,13 @@ def run_doe(function, design_space=None, plan="lhs", n=100, seed=0, runner=None,
     design_space : DesignSpace, dict or None
         A :class:`~surromiss.design_space.DesignSpace` or ``{name: (lower, upper)}`` (SI);
         None takes ``function.design_space``.
-    plan, n, seed, plan_options
-        The sampling plan (see :func:`surromiss.sampling.sample`).
+    plan, n, seed : str, int, int
+        The sampling plan, its size and seed (see :func:`surromiss.sampling.sample`): required,
+        with no generic default; ``surromiss doe``, the pipeline and the demo pass the mission's
+        ``configuration.doe`` values (the one declaration of their defaults is the mission
+        schema's ``DOESettings``).
+    plan_options : dict, optional
+        The plan's options (see :mod:`surromiss.sampling`).
     runner : Runner, optional
         Default: a :class:`~surromiss.evaluate.ProcessRunner` with one worker per core.
     store : Repository, path or None
@@ -207,7 +212,7 @@ def run_doe(function, design_space=None, plan="lhs", n=100, seed=0, runner=None,
     -------
     DoeReport
     """
-    doe = Doe(function, design_space, plan, n, seed, cases=cases, plan_options=plan_options,
+    doe = Doe(function, design_space, plan=plan, n=n, seed=seed, cases=cases, plan_options=plan_options,
               name=name, source=source, parents=parents)
     return doe.run(runner, store, retry_failed=retry_failed, progress=progress,
                    flush_every=flush_every, flush_interval=flush_interval)
