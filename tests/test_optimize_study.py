@@ -201,7 +201,7 @@ def test_history_goes_to_the_real_repository(tmp_path):
                                       (dict(seed="x"), "seed"), (dict(n_spread=-1), "n_spread")])
 def test_bad_settings_raise_config_error(kw, match):
     with pytest.raises(ConfigError, match=match):
-        DynamicStudy(zdt1, BOX, OBJ, vectorized=True, **kw).run()
+        DynamicStudy(zdt1, BOX, OBJ, vectorized=True, **{"budget": 20, **kw}).run()
 
 
 def test_default_objective_kriging_keeps_every_input_in_the_model():
@@ -403,12 +403,14 @@ def test_a_custom_storage_receives_the_result(tmp_path):
 @pytest.mark.parametrize("kw,match", [
     (dict(infill=Infill(), batch_size=3), "got 'infill' and also batch_size"),
     (dict(termination=Termination(20), budget=30), "got 'termination' and also budget"),
-    (dict(storage=StudyStorage(), output_dir="x"), "got 'storage' and also output_dir"),
+    (dict(storage=StudyStorage(), output_dir="x", budget=20), "got 'storage' and also output_dir"),
     (dict(batch_sise=3), "unknown keyword.*batch_sise.*batch_size"),
     (dict(n_verify=3), "unknown keyword.*n_verify"),
-    (dict(g_kappa=-1.0), "'g_kappa' parameter of Infill must be a float >= 0"),
-    (dict(seed=-1), "'seed' parameter of DynamicStudy must be an int >= 0"),
-    (dict(pop_size=2), "'pop_size' parameter of Infill must be an int >= 4")])
+    (dict(g_kappa=-1.0, budget=20), "'g_kappa' parameter of Infill must be a float >= 0"),
+    (dict(seed=-1, budget=20), "'seed' parameter of DynamicStudy must be an int >= 0"),
+    (dict(pop_size=2, budget=20), "'pop_size' parameter of Infill must be an int >= 4"),
+    (dict(), "DynamicStudy needs a budget of true evaluations: give 'budget'"),
+    (dict(tol=0.1), "DynamicStudy needs a budget of true evaluations")])
 def test_conflicting_or_unknown_part_settings_raise_config_error(kw, match):
     with pytest.raises(ConfigError, match=match):
         DynamicStudy(zdt1, BOX, OBJ, vectorized=True, **kw).run()
@@ -426,6 +428,10 @@ def test_static_study_rejects_dynamic_infill_settings():
         StaticStudy(zdt1, BOX, OBJ, batch_size=4)
     with pytest.raises(ConfigError, match="StaticStudy has no 'tol'"):
         StaticStudy(zdt1, BOX, OBJ, tol=0.1)
+    with pytest.raises(ConfigError, match="StaticStudy needs a budget of true evaluations"):
+        StaticStudy(zdt1, BOX, OBJ, n_verify=4)
+    with pytest.raises(TypeError, match="budget"):
+        Termination()
 
 
 def raise_above(x):

@@ -54,7 +54,6 @@ class StudyBase:
 
     _owner = "Study"
     _infill_class = None
-    _default_budget = 200
 
     def __init__(self, problem, space=None, objectives=None, constraints=(), *, infill=None, termination=None,
                  storage=None, budget=None, n_init=None, initial=None, surrogate=None, classifier=None,
@@ -80,7 +79,12 @@ class StudyBase:
             infill = self._infill_class(**infill_params)
         stop = {k for k, v in (("budget", budget), ("tol", tol)) if v is not None}
         if _either(o, "termination", termination, stop) is None:
-            termination = Termination(self._default_budget if budget is None else budget, tol=tol)
+            # no generic budget: the caller passes its own (surromiss optimize, the pipeline and the
+            # demo the mission's configuration.optimization.budget, the one declaration of its default)
+            if budget is None:
+                raise ConfigError(f"{o} needs a budget of true evaluations: give 'budget' (an int >= 2) "
+                                  f"or a 'termination' object.")
+            termination = Termination(budget, tol=tol)
         places = {k for k, v in (("repository", repository), ("output_dir", output_dir), ("links", links))
                   if v is not None}
         if _either(o, "storage", storage, places) is None:

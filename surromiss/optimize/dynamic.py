@@ -43,8 +43,10 @@ class DynamicStudy(StudyBase):
     storage : StudyStorage or None
         Where the result and history are saved (default ``StudyStorage(repository, output_dir,
         links)``); any object with ``save(result, name)``.
-    budget : int, default 200
-        True evaluations, never exceeded.
+    budget : int
+        True evaluations, never exceeded. Required unless ``termination`` is given: a budget has no
+        generic default (``surromiss optimize``, the pipeline and the demo pass the mission's
+        ``configuration.optimization.budget``; tests and benchmarks their own).
     tol : float or None
         Stop when the largest infill error, relative to each objective's range, is below this.
     n_init : int or None
@@ -75,7 +77,6 @@ class DynamicStudy(StudyBase):
 
     _owner = "DynamicStudy"
     _infill_class = Infill
-    _default_budget = 200
 
     def __init__(self, problem, space=None, objectives=None, constraints=(), *, name="dynamic", **kw):
         super().__init__(problem, space, objectives, constraints, name=name, **kw)

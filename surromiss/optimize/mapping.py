@@ -112,11 +112,12 @@ def performance_maps(predict, space, pairs=None, n_grid=30, nominal=None):
     return maps
 
 
-def capability_map(function, space, objectives, constraints=(), *, budget=150, outputs=(), pairs=None,
+def capability_map(function, space, objectives, constraints=(), *, budget, outputs=(), pairs=None,
                    n_grid=30, seed=None, output_dir=None, **study_kw):
     """Pareto front, performance maps and feasible design space of a vehicle family.
 
-    Runs a :class:`~surromiss.optimize.DynamicStudy` with ``budget`` true evaluations, then fits
+    Runs a :class:`~surromiss.optimize.DynamicStudy` with ``budget`` true evaluations (required,
+    as the study's: the mission's is ``configuration.optimization.budget``), then fits
     surrogates of the objectives, constraints and extra ``outputs`` on all of them and maps them.
     Returns ``{"result": StudyResult, "maps": [...], "feasible_fraction": float}``; with
     ``output_dir`` the front, the history and the maps are written there as JSON.

@@ -24,7 +24,7 @@ class StaticStudy(StudyBase):
     """One-shot surrogate-based optimisation with verification of a subset on the true function.
 
     Parameters are those of :class:`~surromiss.optimize.DynamicStudy` (of the termination only the
-    budget is used; ``budget`` defaults to 100), with ``infill`` a
+    budget is used; ``budget`` is required, as there), with ``infill`` a
     :class:`~surromiss.optimize.infill.StaticInfill` (keywords ``n_verify`` (10), ``pop_size``,
     ``n_gen`` (100)), and
 
@@ -36,7 +36,6 @@ class StaticStudy(StudyBase):
 
     _owner = "StaticStudy"
     _infill_class = StaticInfill
-    _default_budget = 100
 
     def __init__(self, problem, space=None, objectives=None, constraints=(), *, name="static", **kw):
         if kw.get("tol") is not None:

@@ -19,8 +19,9 @@ class Termination:
 
     Parameters
     ----------
-    budget : int, default 200
-        True evaluations, never exceeded (prior evaluations are not counted).
+    budget : int
+        True evaluations, never exceeded (prior evaluations are not counted). Required: a budget
+        has no generic default (the mission's is ``configuration.optimization.budget``).
     tol : float or None
         Stop when the largest infill error, relative to each objective's range, is below this.
     hv_patience : int or None
@@ -29,7 +30,7 @@ class Termination:
     hv_rtol : float, default 1e-3
     """
 
-    def __init__(self, budget=200, *, tol=None, hv_patience=None, hv_rtol=1e-3):
+    def __init__(self, budget, *, tol=None, hv_patience=None, hv_rtol=1e-3):
         self.budget, self.tol, self.hv_patience, self.hv_rtol = budget, tol, hv_patience, hv_rtol
 
     def validate(self, owner="Termination"):
