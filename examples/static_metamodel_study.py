@@ -76,7 +76,8 @@ def main(argv=None):
         ok = np.all(np.isfinite(Y), axis=1)
         X, Y = X[ok], Y[ok]
         print(f"DOE: {len(X)} usable samples of {n_doe} ({doe.wall_s:.1f} s)", file=sys.stderr)
-        cv = cross_validate_models({"kriging": Kriging()}, X, Y, cv=min(5, len(X)), input_names=list(space.names),
+        folds = min(int(cfg["configuration.surrogates.cv"]), len(X))
+        cv = cross_validate_models({"kriging": Kriging()}, X, Y, cv=folds, input_names=list(space.names),
                                    output_names=outputs)
         model = Kriging().fit(X, Y)
         res = minimize(SurrogateFront(model, problem, space.xl, space.xu),

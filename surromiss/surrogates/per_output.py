@@ -13,6 +13,7 @@ from sklearn.base import BaseEstimator, RegressorMixin, clone
 from sklearn.utils.validation import check_is_fitted
 
 from surromiss.surrogates._base import check_float, check_int
+from surromiss.surrogates.validation import INTERNAL_FOLDS
 
 __all__ = ["PerOutputRows", "has_std"]
 
@@ -113,7 +114,7 @@ class PerOutputRows(RegressorMixin, BaseEstimator):
                 mean[:, cols] = np.asarray(out).reshape(len(X), -1)
         return (mean, std) if return_std else mean
 
-    def cv_residuals(self, cv=5):
+    def cv_residuals(self, cv=INTERNAL_FOLDS):
         """Out-of-sample residuals per output (list of arrays over each output's finite rows).
 
         From :func:`~surromiss.surrogates.validation.out_of_sample_predictions`: closed-form

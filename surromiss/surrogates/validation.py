@@ -28,6 +28,13 @@ __all__ = ["METRICS", "metrics", "cross_validate_models", "out_of_sample_predict
            "WeightedEnsemble"]
 
 METRICS = ("r2", "rmse", "nrmse", "mae", "max_abs_error")
+
+INTERNAL_FOLDS = 5
+"""Folds of the library's own cross-validations: the out-of-sample residuals behind the studies'
+error bands (:func:`out_of_sample_predictions`, ``PerOutputRows.cv_residuals``) and the
+:class:`WeightedEnsemble`'s weights. Not the folds of an accuracy report:
+:func:`cross_validate_models` takes ``cv`` from its caller (``surromiss fit`` and the demo pass
+the mission's ``configuration.surrogates.cv``, whose one declaration is the mission schema's)."""
 _LOWER_IS_BETTER = {"r2": False, "rmse": True, "nrmse": True, "mae": True, "max_abs_error": True}
 
 
@@ -156,7 +163,7 @@ def _splitter(cv, n, random_state):
     return KFold(k, shuffle=True, random_state=random_state), f"{k}-fold"
 
 
-def cross_validate_models(models, X, Y, *, cv=5, random_state=0, reuse_hyperparameters="auto",
+def cross_validate_models(models, X, Y, *, cv, random_state=0, reuse_hyperparameters="auto",
                           input_names=None, output_names=None):
     """Cross-validate several surrogates on the same samples and folds.
 
@@ -168,7 +175,8 @@ def cross_validate_models(models, X, Y, *, cv=5, random_state=0, reuse_hyperpara
     X : array-like of shape (n, d)
     Y : array-like of shape (n,) or (n, k)
         Samples with a NaN in any output are excluded (with a :class:`NaNTargetWarning`).
-    cv : int or 'loo', default 5
+    cv : int or 'loo'
+        Folds (required: no generic default; the mission's is ``configuration.surrogates.cv``).
     random_state : int, default 0
         Seed of the fold shuffling.
     reuse_hyperparameters : bool or 'auto', default 'auto'
@@ -229,7 +237,7 @@ def _cv_predict(model, X, Y, splitter, desc, reuse, fitted, name):
     return np.asarray(pred, float).reshape(len(Y), -1)
 
 
-def out_of_sample_predictions(model, X, Y, *, cv=5, random_state=0):
+def out_of_sample_predictions(model, X, Y, *, cv=INTERNAL_FOLDS, random_state=0):
     """Predictions at each sample of ``X`` by a model that did not see it.
 
     Parameters
@@ -241,7 +249,7 @@ def out_of_sample_predictions(model, X, Y, *, cv=5, random_state=0):
     X : array-like of shape (n, d)
     Y : array-like of shape (n,) or (n, k)
         Finite targets, the data ``model`` was fitted on for the closed form.
-    cv : int, default 5
+    cv : int, default :data:`INTERNAL_FOLDS`
     random_state : int, default 0
         Seed of the fold shuffling.
 
@@ -287,7 +295,7 @@ class WeightedEnsemble(Surrogate):
     weighting : {'inverse_mse', 'best'}, default 'inverse_mse'
         ``'inverse_mse'``: weights proportional to 1 / CV MSE (Goel et al. 2007);
         ``'best'``: weight 1 on the best member of each output (best-family selection).
-    cv : int, default 5
+    cv : int, default :data:`INTERNAL_FOLDS`
         Folds of the internal cross-validation.
     random_state : int, default 0
 
@@ -299,7 +307,7 @@ class WeightedEnsemble(Surrogate):
     cv_nrmse_ : ndarray of shape (n_models, n_active_outputs)
     """
 
-    def __init__(self, *, models=("kriging", "rbf", "mars"), weighting="inverse_mse", cv=5, random_state=0):
+    def __init__(self, *, models=("kriging", "rbf", "mars"), weighting="inverse_mse", cv=INTERNAL_FOLDS, random_state=0):
         self.models = models
         self.weighting = weighting
         self.cv = cv
