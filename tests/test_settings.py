@@ -324,8 +324,17 @@ def test_one_edit_of_a_declaration_reaches_show_the_discipline_and_the_docs(tmp_
 
 # ------------------------------------------------------------------ one copy of each default in the library
 LIBRARY = ("environment", "flight", "disciplines", "trajopt", "verification")
-"""The packages scanned: the physics layer and the verification cases. The generic layer
-(sampling, evaluate, surrogates, optimize) takes the CLI's defaults, which are resolved there."""
+"""The physics layer and the verification cases (scanned by the first rule below)."""
+
+GENERIC = ("sampling.py", "evaluate", "surrogates", "optimize")
+"""The generic layer (scanned by both rules). It may not import the mission layer, so it holds no
+copy of the mission's defaults: for each setting of the sections it serves (``COMMAND_SECTIONS``)
+its function takes the value as a required argument (``run_doe(plan=, n=, seed=)``, the studies'
+``budget``, ``cross_validate_models(cv=)``, the random plans' ``seed``) and its callers pass the
+mission's setting (CLI, pipeline, demo) or their own (tests, benchmarks)."""
+
+COMMAND_SECTIONS = ("doe", "optimization", "surrogates")
+"""The configuration sections read by the commands and served by the generic layer."""
 
 ALIASES = {"surface": "control_surface", "degree": "profile_degree", "n_levels": "n_energy",
            "gain": "fpa_gain", "reference_fpa": "fpa_reference"}
@@ -336,6 +345,16 @@ SAME_NAME_OTHER_QUANTITY = {
         "the glide's integration cap (it ends at the TAEM energy), not TO's bound on the flight time",
 }
 """Defaults that have a setting's name and value but are another quantity (with the reason)."""
+
+GENERIC_OTHER_QUANTITY = {
+    ("surromiss/evaluate/result.py", "limit_threads", "n"): "a thread count, not the DOE's size",
+    ("surromiss/surrogates/svr.py", "SVR.__init__", "cv"):
+        "the folds of SVR's own hyper-parameter search (part of the estimator), not an accuracy report's",
+    ("surromiss/surrogates/validation.py", "WeightedEnsemble.__init__", "models"):
+        "the ensemble's member families, not the families `surromiss fit` fits",
+}
+"""Defaults of the generic layer that have the name of a command section's setting but are
+another quantity (with the reason)."""
 
 _EVAL_NAMES = {"np": np, "numpy": np, "math": math, "DEG": math.pi / 180.0}
 
@@ -374,36 +393,67 @@ def _same(a, b) -> bool:
         return False
 
 
-def _defaults_in(tree):
-    """``(owner, name, default node)`` of every function keyword default and class-level field default."""
-    for node in ast.walk(tree):
+def _defaults_in(tree, prefix=""):
+    """``(owner, name, default node)`` of every function keyword default and class-level default.
+
+    Methods are owned by ``Class.method``; a class-level default is a field (``budget: int = 200``)
+    or a class attribute named after the setting or ``_default_<setting>`` (``_default_budget = 200``).
+    """
+    for node in ast.iter_child_nodes(tree):
         if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)):
             a = node.args
             positional = a.posonlyargs + a.args
             pairs = list(zip(positional[len(positional) - len(a.defaults):], a.defaults))
             pairs += [(arg, d) for arg, d in zip(a.kwonlyargs, a.kw_defaults) if d is not None]
             for arg, d in pairs:
-                yield node.name, arg.arg, d
+                yield prefix + node.name, arg.arg, d
+            yield from _defaults_in(node, prefix + node.name + ".")
         elif isinstance(node, ast.ClassDef):
             for st in node.body:
                 if isinstance(st, ast.AnnAssign) and isinstance(st.target, ast.Name) and st.value is not None:
-                    yield node.name, st.target.id, st.value
+                    yield prefix + node.name, st.target.id, st.value
+                elif isinstance(st, ast.Assign) and len(st.targets) == 1 and isinstance(st.targets[0], ast.Name):
+                    yield prefix + node.name, st.targets[0].id.removeprefix("_default_"), st.value
+            yield from _defaults_in(node, prefix + node.name + ".")
+        else:
+            yield from _defaults_in(node, prefix)
 
 
-def repeated_defaults(source: str, filename: str, declared: dict) -> list[str]:
-    """The defaults in ``source`` that copy a declared default (see the test below for the rule)."""
+def _carries_a_value(node):
+    """``(value, True)`` when ``node`` is a literal with a value (not None, "" or ())."""
+    value, is_literal = _literal(node)
+    if not is_literal or value is None or (isinstance(value, (str, tuple)) and not value):
+        return None, False  # a reference to a declaration, a required value, or no value at all
+    return value, True
+
+
+def repeated_defaults(source: str, filename: str, declared: dict, any_value=frozenset()) -> list[str]:
+    """The defaults in ``source`` that copy a declared default (see the tests below for the rules).
+
+    ``any_value``: key paths whose name may carry no literal default at all (a copy with another
+    value is a drifted copy).
+    """
     found = []
     for owner, name, node in _defaults_in(ast.parse(source)):
         setting_name = ALIASES.get(name, name)
         if setting_name not in declared or (filename, owner, name) in SAME_NAME_OTHER_QUANTITY:
             continue
-        value, is_literal = _literal(node)
-        if not is_literal or value is None or (isinstance(value, (str, tuple)) and not value):
-            continue  # a reference to a declaration, a required value, or no value at all
+        value, has_value = _carries_a_value(node)
+        if not has_value:
+            continue
         for path, default in declared[setting_name]:
             if _same(value, default):
                 found.append(f"{filename}:{node.lineno} {owner}({name}={ast.unparse(node)}) repeats {path} = {default!r}")
+            elif path in any_value and (filename, owner, name) not in GENERIC_OTHER_QUANTITY:
+                found.append(f"{filename}:{node.lineno} {owner}({name}={ast.unparse(node)}) is a drifted copy of "
+                             f"{path} = {default!r}")
     return found
+
+
+def command_settings() -> frozenset:
+    """The key paths of the command sections' settings (``configuration.doe.n``, ...)."""
+    return frozenset(f"configuration.{section}.{name}" for section in COMMAND_SECTIONS
+                     for name in settings_classes()[section].declarations())
 
 
 def test_the_library_does_not_repeat_a_declared_default():
@@ -430,8 +480,66 @@ def test_the_library_does_not_repeat_a_declared_default():
     for path in files:
         found += repeated_defaults(path.read_text(), str(path.relative_to(ROOT)), declared)
     assert not found, "defaults written twice:\n" + "\n".join(found)
-    for (filename, owner, name) in SAME_NAME_OTHER_QUANTITY:  # the exceptions still exist as described
-        assert f"def {owner}(" in (ROOT / filename).read_text() and f"{name}=" in (ROOT / filename).read_text()
+    _exceptions_exist(SAME_NAME_OTHER_QUANTITY)
+
+
+def _exceptions_exist(exceptions):
+    """Each listed exception still names a default of the file (else it is stale)."""
+    for (filename, owner, name) in exceptions:
+        assert (owner, name) in {(o, n) for o, n, _ in _defaults_in(ast.parse((ROOT / filename).read_text()))}, (
+            filename, owner, name)
+
+
+def _generic_files():
+    return sorted(p for part in GENERIC for p in ([ROOT / "surromiss" / part] if part.endswith(".py")
+                                                   else (ROOT / "surromiss" / part).rglob("*.py")))
+
+
+def test_the_generic_layer_does_not_repeat_a_mission_default():
+    """Each mission-file default is written once, in the mission schema; the generic layer has no copy.
+
+    Rules, over ``GENERIC`` (sampling, evaluate, surrogates, optimize): the physics layer's rule
+    (no literal default equal to a declared default under its name), and, for the settings of the
+    command sections (``configuration.doe.*``, ``configuration.optimization.*``,
+    ``configuration.surrogates.*``: plan, n, seed, budget, cv, ...), no literal default under the
+    setting's name whatever its value (``run_doe(n=100)`` beside ``doe.n = 60`` is a drifted copy),
+    including a class attribute ``_default_<name>``. Such a value is required (the caller passes
+    the mission's setting, or its own) or ``None`` where it means "none" (a study's ``seed``: fresh
+    entropy). A default with the name but another quantity is listed in ``GENERIC_OTHER_QUANTITY``
+    with the reason. The library's own cross-validation folds are one generic declaration,
+    ``surromiss.surrogates.validation.INTERNAL_FOLDS`` (referred to by name, so not a literal).
+    """
+    declared, strict = declared_defaults(), command_settings()
+    assert {"configuration.doe.n", "configuration.doe.seed", "configuration.optimization.budget",
+            "configuration.surrogates.cv"} <= strict
+    files = _generic_files()
+    assert len(files) > 30 and ROOT / "surromiss" / "sampling.py" in files
+    found = []
+    for path in files:
+        found += repeated_defaults(path.read_text(), str(path.relative_to(ROOT)), declared, strict)
+    assert not found, "defaults written twice:\n" + "\n".join(found)
+    _exceptions_exist(GENERIC_OTHER_QUANTITY)
+
+
+def test_the_generic_layer_requires_what_the_mission_declares():
+    """The generic entry points refuse to run without the values the mission file declares."""
+    from surromiss.evaluate import Doe, run_doe
+    from surromiss.optimize import DynamicStudy, StaticStudy, Termination, capability_map
+    from surromiss.sampling import PLANS, unit_sample
+    from surromiss.surrogates import cross_validate_models
+
+    for fn, names in ((run_doe, ("plan", "n", "seed")), (Doe.__init__, ("plan", "n", "seed")),
+                      (cross_validate_models, ("cv",)), (capability_map, ("budget",)), (Termination, ("budget",))):
+        params = inspect.signature(fn).parameters
+        assert all(params[k].default is inspect.Parameter.empty for k in names), fn
+    for cls in (DynamicStudy, StaticStudy):
+        with pytest.raises(ConfigError, match=f"{cls.__name__} needs a budget"):
+            cls(lambda x: {"f": x[0]}, {"x": (0.0, 1.0)}, ["minimize f"])
+    with pytest.raises(ConfigError, match="'seed' parameter of the 'lhs' plan"):
+        unit_sample("lhs", 2, 4)
+    assert unit_sample("factorial", 2, 4).shape == (4, 2)  # a structured plan takes no seed
+    # the mission's plan choices are the sampling module's plans
+    assert settings_classes()["doe"].declarations()["plan"][1].choices == PLANS
 
 
 def test_the_default_scan_finds_a_copy_and_accepts_a_reference():
@@ -455,6 +563,37 @@ def test_the_default_scan_finds_a_copy_and_accepts_a_reference():
             pass
     """)
     assert repeated_defaults(references, "x.py", declared) == []
+    # the generic layer's rule: any literal under a command section's setting name is a copy
+    generic = textwrap.dedent("""
+        def run_doe(function, space=None, plan="sobol", n=100, seed=0):
+            pass
+
+        class Study:
+            _default_budget = 200
+
+            def __init__(self, *, budget=150, cv=3):
+                pass
+    """)
+    found = [f.split(" ", 1)[1] for f in repeated_defaults(generic, "x.py", declared, command_settings())]
+    assert found == [
+        "run_doe(plan='sobol') is a drifted copy of configuration.doe.plan = 'lhs'",
+        "run_doe(n=100) is a drifted copy of configuration.doe.n = 60",
+        "run_doe(seed=0) repeats configuration.doe.seed = 0",
+        "run_doe(seed=0) repeats configuration.optimization.seed = 0",
+        "Study(budget=200) is a drifted copy of configuration.optimization.budget = 150",
+        "Study.__init__(budget=150) repeats configuration.optimization.budget = 150",
+        "Study.__init__(cv=3) is a drifted copy of configuration.surrogates.cv = 5"], found
+    assert repeated_defaults(generic, "x.py", declared) == [f for f in repeated_defaults(
+        generic, "x.py", declared, command_settings()) if "drifted" not in f]  # the physics rule: equal values only
+    required = textwrap.dedent("""
+        def run_doe(function, space=None, *, plan, n, seed, runner=None):
+            pass
+
+        class Study:
+            def __init__(self, *, budget=None, seed=None, cv=INTERNAL_FOLDS, constraints=()):
+                pass
+    """)
+    assert repeated_defaults(required, "x.py", declared, command_settings()) == []
 
 
 def test_library_defaults_are_the_declared_ones():
