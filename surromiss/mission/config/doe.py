@@ -7,7 +7,13 @@ from surromiss.disciplines.settings import Settings, setting
 
 @dataclass(frozen=True)
 class DOESettings(Settings):
-    """``configuration.doe``."""
+    """``configuration.doe``: the one declaration of the DOE's defaults.
+
+    :func:`surromiss.evaluate.run_doe` takes ``plan``, ``n`` and ``seed`` as required arguments
+    (the generic layer may not import the mission), and its callers pass these values; the
+    ``plan`` choices equal :data:`surromiss.sampling.PLANS` (tested; not imported, as the
+    sampling module loads ``scipy.stats``).
+    """
 
     section: ClassVar[str] = "doe"
     owner: ClassVar[str] = "the DOE"

@@ -7,7 +7,11 @@ from surromiss.disciplines.settings import Settings, setting
 
 @dataclass(frozen=True)
 class OptimizationSettings(Settings):
-    """``configuration.optimization``."""
+    """``configuration.optimization``: the one declaration of the study's defaults.
+
+    The studies (:mod:`surromiss.optimize`) require ``budget`` and take ``seed=None`` as fresh
+    entropy; ``surromiss optimize``, the pipeline and the demo pass these values.
+    """
 
     section: ClassVar[str] = "optimization"
     owner: ClassVar[str] = "the optimisation"

@@ -7,7 +7,12 @@ from surromiss.disciplines.settings import Settings, setting
 
 @dataclass(frozen=True)
 class SurrogateSettings(Settings):
-    """``configuration.surrogates``."""
+    """``configuration.surrogates``: the one declaration of ``surromiss fit``'s defaults.
+
+    :func:`surromiss.surrogates.cross_validate_models` requires ``cv``; ``fit`` and the demo pass
+    this one. (The library's own out-of-sample folds are another setting,
+    ``surromiss.surrogates.validation.INTERNAL_FOLDS``.)
+    """
 
     section: ClassVar[str] = "surrogates"
     owner: ClassVar[str] = "the surrogates"
