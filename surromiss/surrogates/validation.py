@@ -223,12 +223,10 @@ def _cv_predict(model, X, Y, splitter, desc, reuse, fitted, name):
     if isinstance(model, Kriging) and reuse:
         full = clone(model).fit(X, Y)
         fitted[name] = full
-        if desc == "leave-one-out" and full.X_train_.shape[0] == X.shape[0]:
-            Xl, _, yloo = full.loo_predict()
-            # loo_predict returns the merged, standardised-back training order: match rows
-            order = _match_rows(X, Xl)
-            if order is not None:
-                return yloo[order]
+        if desc == "leave-one-out":
+            pred = _closed_form_loo(full, X)
+            if pred is not None:
+                return pred
         if full.active_outputs_.all():
             model.set_params(theta0=full.theta_, optimizer="none")
     with warnings.catch_warnings():
@@ -261,14 +259,23 @@ def out_of_sample_predictions(model, X, Y, *, cv=INTERNAL_FOLDS, random_state=0)
 
     X = np.asarray(X, float)
     Y2 = np.asarray(Y, float).reshape(len(X), -1)
-    if isinstance(model, Kriging) and hasattr(model, "x_mean_") and model.n_samples_fit_ == len(X):
-        Xl, _, yloo = model.loo_predict()
-        order = _match_rows(X, Xl)  # None when duplicate samples were merged
-        if order is not None:
-            return yloo[order]
+    if isinstance(model, Kriging) and hasattr(model, "x_mean_"):
+        pred = _closed_form_loo(model, X)
+        if pred is not None:
+            return pred
     k = check_int("out_of_sample_predictions", "cv", cv, low=2)
     pred = cross_val_predict(clone(model), X, Y2, cv=KFold(min(k, len(X)), shuffle=True, random_state=random_state))
     return np.asarray(pred, float).reshape(len(X), -1)
+
+
+def _closed_form_loo(model, X):
+    """A fitted kriging's closed-form leave-one-out predictions in the row order of ``X``, or None
+    when ``X`` is not the set it was fitted on (e.g. duplicate samples were merged)."""
+    if model.X_train_.shape[0] != X.shape[0]:
+        return None
+    Xl, _, yloo = model.loo_predict()  # the merged training order: match rows
+    order = _match_rows(X, Xl)
+    return None if order is None else yloo[order]
 
 
 def _match_rows(X, Xl):
