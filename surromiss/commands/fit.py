@@ -19,24 +19,24 @@ from __future__ import annotations
 
 import json
 import logging
-import math
 from pathlib import Path
 
 import numpy as np
 
 from surromiss.commands._common import print_json, print_table
 from surromiss.errors import ConfigError
+from surromiss.pipeline import FAMILIES, choose_columns, default_outputs, fit_models, make_families, store_models
+
+__all__ = ["register", "run", "choose_columns", "default_outputs"]
 
 log = logging.getLogger(__name__)
 
-_BOOKKEEPING = {"feasible", "reasons", "spec_hash", "mda_iterations", "mda_converged"}
-_NOT_OUTPUTS = ("flag.", "time.", "error.")
 
 
 def register(sub):
     p = sub.add_parser("fit", help="fit and cross-validate surrogates on a sample set, store them in the repository")
     p.add_argument("samples", help="sample-set folder (REPO/doe/<id>), sample-set id of --repo, or a CSV/Parquet file")
-    p.add_argument("--models", default="kriging,rbf,mars,svr,ffnn,rsm",
+    p.add_argument("--models", default=FAMILIES,
                    help="comma-separated families (kriging,rbf,mars,svr,ffnn,rsm)")
     p.add_argument("--cv", default="5", help="number of folds, or 'loo' (default 5)")
     p.add_argument("--inputs", help="comma-separated input columns")
@@ -99,80 +99,6 @@ def _split_names(value):
     return [v.strip() for v in value.split(",") if v.strip()] if value else None
 
 
-def _numeric(series) -> bool:
-    from pandas.api.types import is_bool_dtype, is_numeric_dtype
-
-    return is_numeric_dtype(series.dtype) and not is_bool_dtype(series.dtype)
-
-
-def default_outputs(df, inputs, min_finite=4):
-    """The figures of merit of a sample table (see the module docstring) and why others were skipped.
-
-    Returns
-    -------
-    outputs : list of str
-    skipped : dict
-        column -> reason, for numeric columns that were candidates but are not fitted.
-    """
-    from surromiss.repository.samples import META_COLUMNS
-
-    need = max(int(min_finite), math.ceil(0.5 * len(df)))
-    outputs, skipped = [], {}
-    for c in df.columns:
-        name = str(c)
-        if c in META_COLUMNS or c in inputs or name in _BOOKKEEPING or name.startswith(_NOT_OUTPUTS) \
-                or not _numeric(df[c]):
-            continue
-        v = df[c].to_numpy(dtype=float)
-        ok = np.isfinite(v)
-        if ok.sum() < need:
-            skipped[name] = f"finite in {int(ok.sum())} of {len(v)} samples (need {need})"
-        elif np.ptp(v[ok]) == 0.0:
-            skipped[name] = f"constant ({v[ok][0]:.6g})"
-        elif any(np.array_equal(v, df[i].to_numpy(dtype=float), equal_nan=True) for i in inputs):
-            skipped[name] = "a copy of an input"
-        else:
-            outputs.append(c)
-    return outputs, skipped
-
-
-def choose_columns(df, manifest=None, inputs=None, outputs=None, min_finite=4):
-    """``(inputs, outputs, skipped)`` following the rules of the module docstring."""
-    from surromiss.repository.samples import META_COLUMNS
-
-    cols = [c for c in df.columns if c not in META_COLUMNS]
-    man = manifest or {}
-    skipped = {}
-    if inputs is None:
-        inputs = man.get("inputs") or (man.get("design_space") or {}).get("names")
-    if outputs is None:
-        outputs = man.get("outputs")
-    if inputs is None and outputs is None:
-        xs = [c for c in cols if str(c).startswith("x.")]
-        ys = [c for c in cols if str(c).startswith("y.")]
-        if xs and ys:
-            inputs, outputs = xs, ys
-        elif len(cols) < 2:
-            raise ConfigError("the table needs at least two columns (inputs and an output)")
-        else:
-            inputs, outputs = cols[:-1], cols[-1:]
-    elif inputs is None:
-        inputs = [c for c in cols if c not in outputs]
-    missing = [c for c in list(inputs) + list(outputs or []) if c not in df.columns]
-    if missing:
-        raise ConfigError(f"unknown column(s) {', '.join(map(str, missing))}; the table has "
-                          f"{', '.join(map(str, df.columns))}")
-    if outputs is None:
-        outputs, skipped = default_outputs(df, inputs, min_finite)
-    if not inputs or not outputs:
-        why = "; ".join(f"{c}: {r}" for c, r in skipped.items())
-        raise ConfigError("need at least one input and one output column" + (f" (skipped {why})" if why else ""))
-    for c in list(inputs) + list(outputs):
-        if not _numeric(df[c]):
-            raise ConfigError(f"column {c!r} is not numeric (dtype {df[c].dtype})")
-    return list(inputs), list(outputs), skipped
-
-
 def _parse_cv(text):
     if str(text).lower() in ("loo", "leave-one-out"):
         return "loo"
@@ -185,55 +111,25 @@ def _parse_cv(text):
     return k
 
 
-def _models(text, seed):
-    from surromiss.surrogates import MODELS, make_model
-
-    names = _split_names(text) or []
-    if not names:
-        raise ConfigError("--models is empty")
-    out = {}
-    for n in names:
-        key = n.lower()
-        if key not in MODELS:
-            raise ConfigError(f"unknown surrogate {n!r} in --models; expected some of {', '.join(MODELS)}")
-        if key == "ffnn":
-            try:
-                import torch  # noqa: F401
-            except ImportError:
-                raise ConfigError("the ffnn surrogate needs torch: pip install 'surromiss[nn]'") from None
-        params = {"random_state": seed} if "random_state" in MODELS[key]().get_params() else {}
-        out[key] = make_model(key, **params)
-    return out
-
-
 # -- the command --------------------------------------------------------------------------------
 def run(args):
-    import warnings
-
     from surromiss.report.accuracy import accuracy_summary, best_family
-    from surromiss.surrogates import NaNTargetWarning, cross_validate_models
 
     path = Path(args.samples)
     cv = _parse_cv(args.cv)
     df, manifest, repo_root, set_id = _read_table(path, args.repo)
     inputs, outputs, skipped = choose_columns(df, manifest, _split_names(args.inputs), _split_names(args.outputs),
                                               min_finite=2 if cv == "loo" else cv)
-    models = _models(args.models, args.seed)
+    if not _split_names(args.models):
+        raise ConfigError("--models is empty")
+    models = make_families(args.models, args.seed)
     X = df[inputs].to_numpy(dtype=float)
     Y = df[outputs].to_numpy(dtype=float)
     if np.isnan(X).any():
         bad = int(np.isnan(X).any(axis=1).sum())
         raise ConfigError(f"{bad} rows have missing inputs; remove them first", path=path)
-    ok = np.isfinite(Y).all(axis=1)
+    res, ok = fit_models(X, Y, models, cv=cv, seed=args.seed, input_names=inputs, output_names=outputs)
     n_ok = int(ok.sum())
-    if n_ok == 0:
-        raise ConfigError("every sample has a missing (NaN) output: nothing to fit", path=path)
-    if cv != "loo" and cv > n_ok:
-        raise ConfigError(f"--cv {cv} needs at least {cv} samples with every output finite, got {n_ok}")
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", NaNTargetWarning)
-        res = cross_validate_models(models, X[ok], Y[ok], cv=cv, random_state=args.seed,
-                                    input_names=inputs, output_names=outputs)
     summary = accuracy_summary(res)
     summary.update(samples=str(path), sample_set=set_id, n_excluded_nan=int(len(Y) - n_ok), skipped_outputs=skipped)
     best = best_family(res)
@@ -261,8 +157,6 @@ def run(args):
 
 def _store(args, res, models, X, Y, repo_root, set_id, path, manifest):
     """Fit every family on all the samples, store it, write the accuracy report."""
-    from sklearn.base import clone
-
     from surromiss.report.accuracy import write_accuracy_report
     from surromiss.repository import Repository
 
@@ -275,13 +169,8 @@ def _store(args, res, models, X, Y, repo_root, set_id, path, manifest):
                                   f"its own repository (omit --repo or give that one)")
             parents = [set_id]
         label = (manifest or {}).get("name") or (set_id or path.stem)
-        ids = {}
-        for fam, model in models.items():
-            full = res.estimators.get(fam)
-            full = clone(model).fit(X, Y) if full is None else full
-            meta = {} if set_id else {"samples": path.name}
-            ids[fam] = repo.save_model(full, cv_result=res, family=fam, name=f"{label}: {fam}", parents=parents,
-                                       meta=meta)["id"]
+        ids = store_models(repo, res, models, X, Y, parents=parents, label=label,
+                           meta={} if set_id else {"samples": path.name})
         chain = repo.lineage(ids[next(iter(ids))])[:-1]
         report = Path(args.report or f"accuracy-{next(iter(ids.values()))[:12]}.html")
         write_accuracy_report(res, report, title=f"Surrogate accuracy: {label}", stored=ids, chain=chain)
