@@ -20,9 +20,10 @@ import numpy as np  # noqa: E402
 
 from surromiss.demo import example_mission  # noqa: E402
 from surromiss.evaluate import ProcessRunner  # noqa: E402
-from surromiss.mda import MissionFunction  # noqa: E402
 from surromiss.mission import load_mission  # noqa: E402
-from surromiss.optimize import DynamicStudy  # noqa: E402
+from surromiss.optimize import make_spec  # noqa: E402
+from surromiss.optimize.problems import archive_arrays  # noqa: E402
+from surromiss.pipeline import study_step  # noqa: E402
 from surromiss.report.files import atomic_savefig  # noqa: E402
 from surromiss.report.plots import history_figure, pareto_figure  # noqa: E402
 
@@ -44,28 +45,17 @@ def main(argv=None):
     constraints = list(cfg["configuration.optimization.constraints"])
     runner = ProcessRunner(n_workers=args.workers)
     try:
-        study = DynamicStudy(MissionFunction(spec), spec.design_space, objectives, constraints, budget=budget,
-                             n_init=min(6 if args.quick else 12, budget),
-                             batch_size=2 if args.quick else 8, runner=runner, as_dict=True,
-                             pop_size=20 if args.quick else 60, n_gen=10 if args.quick else 60,
-                             seed=int(cfg["configuration.optimization.seed"]), name="dynamic example")
-        result = study.run()
+        result = study_step(None, spec, objectives=objectives, constraints=constraints, runner=runner,
+                            name="dynamic example", budget=budget, n_init=min(6 if args.quick else 12, budget),
+                            batch_size=2 if args.quick else 8, pop_size=20 if args.quick else 60,
+                            n_gen=10 if args.quick else 60,
+                            seed=int(cfg["configuration.optimization.seed"])).result
     finally:
         runner.close()
     names = list(result.objective_names)
     a = result.archive
     F = np.column_stack([a.values.get(n, np.full(len(a), np.nan)) for n in names])
-    feasible = np.zeros(len(F), bool)
-    front_rows = {tuple(x) for x in np.round(result.X, 12)}
-    for i, x in enumerate(np.round(a.X, 12)):
-        feasible[i] = tuple(x) in front_rows
-    ok = np.all(np.isfinite(F), axis=1) & ~a.failed()
-    for c in constraints:  # numeric constraints 'name >= b' / 'name <= b' mark the other feasible points
-        parts = c.split()
-        if len(parts) == 3 and parts[0] in a.values:
-            v = a.values[parts[0]]
-            ok &= v >= float(parts[2]) if parts[1] == ">=" else v <= float(parts[2])
-    feasible |= ok
+    _, _, feasible, _ = archive_arrays(make_spec(objectives, constraints), a)
     fig = pareto_figure({"F": F, "feasible": feasible}, result.F, names, senses=[o.split()[0] for o in objectives],
                         predicted=result.predicted["F"])
     png = atomic_savefig(fig, out / "dynamic_metamodel_study.png")

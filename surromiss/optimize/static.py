@@ -32,15 +32,20 @@ class StaticStudy(StudyBase):
         Latin hypercube size (default ``budget - n_verify``, or 0 with ``initial``).
     initial : SampleSet, DataFrame, (X, values) or None
         Prior true evaluations to fit on, not counted in ``budget``.
+    surrogates : fitted surrogates or None
+        Searched instead of surrogates fitted by the study, e.g. a stored model
+        (:class:`~surromiss.optimize.stored.StoredSurrogates`: no refit, its CV band as the trust band).
     """
 
     _owner = "StaticStudy"
     _infill_class = StaticInfill
 
-    def __init__(self, problem, space=None, objectives=None, constraints=(), *, name="static", **kw):
+    def __init__(self, problem, space=None, objectives=None, constraints=(), *, name="static", surrogates=None,
+                 **kw):
         if kw.get("tol") is not None:
             raise ConfigError("StaticStudy has no 'tol': it makes one batch of verifications (see DynamicStudy).")
         super().__init__(problem, space, objectives, constraints, name=name, **kw)
+        self.surrogates = surrogates
 
     def _default_n_init(self, d):
         return max(2, self.budget_ - int(self.infill_.batch_size_))
@@ -52,6 +57,8 @@ class StaticStudy(StudyBase):
 
     def _run(self):
         self._setup()
+        if self.surrogates is not None:
+            self.surrogates_ = self.surrogates
         self._initial_design()
         self.fit_surrogates()
         q = min(self.infill_.batch_size_, self.budget_ - self.spent())
