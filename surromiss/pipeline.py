@@ -293,27 +293,29 @@ def fit_step(repo, sample_set_ref, families=FAMILIES, *, cv=5, outputs=None, inp
     return FitStep(ss.id, ids, best, res, inputs, outputs, skipped, int(len(Y) - ok.sum()))
 
 
-def _sample_set(repo, ref):
+def _sample_set(repo, ref, label="sample set"):
     try:
         return repo.sample_set(ref)
     except (StoreError, LookupError) as exc:
-        raise ConfigError(f"sample set {ref}: {exc}") from None
+        raise ConfigError(f"{label} {ref}: {exc}") from None
 
 
 # -- study ----------------------------------------------------------------------------------------
 def prior_samples(repo, ref, spec, study_function, space):
-    """``(frame, id)``: the sample set ``ref`` as a study's prior evaluations (worst case over the cases)."""
-    ss = _sample_set(repo, ref)
+    """``(frame, id)``: the sample set ``ref`` as a study's prior evaluations (worst case over the cases).
+
+    Errors name it as ``surromiss optimize --from-doe`` does."""
+    ss = _sample_set(repo, ref, "--from-doe")
     names = list(ss.manifest["design_space"]["names"])
     if names != list(space.names):
-        raise ConfigError(f"sample set {ref}: its design variables {names} are not the mission's {list(space.names)}")
+        raise ConfigError(f"--from-doe {ref}: the sample set's design variables {names} are not the mission's {list(space.names)}")
     frame = ss.frame(include_failed=True)
     n_cases = int(getattr(spec, "n_cases", 1))
     if n_cases > 1:
         from surromiss.optimize.mapping import worst_case_samples
 
         if frame["case"].nunique() != n_cases:
-            raise ConfigError(f"sample set {ref}: it has {frame['case'].nunique()} mission cases, the mission "
+            raise ConfigError(f"--from-doe {ref}: the sample set has {frame['case'].nunique()} mission cases, the mission "
                               f"{n_cases}")
         frame = worst_case_samples(frame, study_function, names)
     elif "case" in frame.columns and len(frame):
@@ -491,7 +493,7 @@ def save_study_step(repo, step, files=None, meta=None) -> str:
     info.update(meta or {})
     parents = [links[k] for k in ("mission_id", "sample_set_id", "model_id") if links.get(k)]
     saved = repo.save_study(name, out, meta=info, parents=parents)
-    result.extra["saved"] = {"repository": saved}
+    result.extra.setdefault("saved", {})["repository"] = saved
     step.study_id = saved["id"]
     return step.study_id
 

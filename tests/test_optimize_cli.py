@@ -87,3 +87,20 @@ def test_study_from_a_stored_doe_is_linked_to_it_and_its_mission(capsys, tmp_pat
     item = Repository(repo).show(out["saved"]["repository"]["id"])
     assert item["meta"]["sample_set_id"] == doe["id"] and item["meta"]["mission_id"] == doe["mission_id"]
     assert {p["id"] for p in item["parents"]} == {doe["id"], doe["mission_id"]}
+
+
+@pytest.mark.parametrize("extra,match", [
+    (["--from-model", "abcd"], "--from-model needs --repo"),
+    (["--from-model", "abcd", "--from-doe", "abcd", "--repo", "R"], "give --from-doe or --from-model, not both"),
+])
+def test_bad_model_start_exits_2_with_one_line(capsys, extra, match, tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    rc = main(["optimize", HORUS, "--static"] + extra)
+    err = capsys.readouterr().err.strip().splitlines()
+    assert rc == 2 and len(err) == 1 and match in err[0]
+
+
+def test_unknown_model_exits_2(capsys, tmp_path):
+    rc = main(["optimize", HORUS, "--static", "--repo", str(tmp_path / "R"), "--from-model", "zzzz"])
+    err = capsys.readouterr().err.strip().splitlines()
+    assert rc == 2 and len(err) == 1 and "--from-model zzzz: no item with id 'zzzz'" in err[0]

@@ -82,6 +82,16 @@ def test_static_study_on_a_stored_rbf_model_verifies_its_front(chain, tmp_path):
     np.testing.assert_allclose(ver["band"], band)
     assert list(ver["trusted"]) == list(np.all(np.abs(err) <= band, axis=1))
     np.testing.assert_array_equal(stored.model.predict(spec.design_space.nominal()[None, :]), before)
+    pred = result.predicted  # DOE samples on the front: the stored model's out-of-fold predictions
+    oof = stored.cv.predictions["rbf"][:, cols]
+    n_cv = 0
+    for x, f, source in zip(result.X, pred["F"], pred["source"]):
+        if source == "cv":
+            (row,) = np.flatnonzero(np.all(np.isclose(stored.cv.X, x, rtol=1e-12, atol=0), axis=1))
+            np.testing.assert_allclose(f, oof[row], rtol=1e-12)
+            n_cv += 1
+    assert n_cv >= 1 and n_cv + sum(s == "infill" for s in pred["source"]) == len(result.X)
+    assert np.all(np.isfinite(np.asarray(pred["error"], float)))
     chain_ids = [c["id"] for c in repo.lineage(step.study_id)]
     assert chain_ids == [doe.mission_id, doe.sample_set_id, stored.id, step.study_id]
     text = report_step(repo, step.study_id, tmp_path / "r.html").read_text()
@@ -129,3 +139,37 @@ def surrogates_objectives():
     from surromiss.optimize import make_spec
 
     return make_spec(OBJECTIVES, CONSTRAINTS).objectives
+
+
+@pytest.mark.slow
+def test_the_cli_chain_doe_fit_optimize_from_model_report(tmp_path, capsys, horus_path):
+    """The issue's chain on a small DOE: doe -> fit (every family, no --outputs) -> optimize --from-model
+    --static -> report, the report showing the chain of ids and the verified points' real errors."""
+    from surromiss.cli import main
+
+    root = str(tmp_path / "R")
+    assert main(["doe", str(horus_path), "--n", "12", "--repo", root, "--workers", "2", "--no-progress",
+                 "--json"]) == 0
+    doe = json.loads(capsys.readouterr().out)
+    assert main(["fit", f"{root}/doe/{doe['id']}", "--models", "kriging,rbf,mars,svr,ffnn,rsm", "--cv", "3",
+                 "--repo", root, "--report", str(tmp_path / "acc.html"), "--json"]) == 0
+    fit = json.loads(capsys.readouterr().out)
+    assert set(fit["models"]) == {"kriging", "rbf", "mars", "svr", "ffnn", "rsm"}
+    model_id = fit["models"][fit["best_family"]]
+    assert main(["optimize", str(horus_path), "--from-model", model_id[:10], "--repo", root, "--static",
+                 "--n-verify", "3", "--workers", "2", "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["n_evaluations"] == 3 and out["chain"] == {"mission_id": doe["mission_id"],
+                                                          "sample_set_id": doe["id"], "model_id": model_id}
+    ver = out["verification"]
+    err = np.asarray(ver["error"], dtype=float)
+    assert err.shape == (3, 2) and np.all(np.isfinite(err))
+    np.testing.assert_allclose(err, np.asarray(ver["F_true"]) - np.asarray(ver["F_pred"]), rtol=1e-12)
+    assert ver["trusted"] == [bool(np.all(np.abs(e) <= ver["band"])) for e in err]
+    study_id = out["study_id"]
+    assert main(["report", study_id, "--repo", root, "--out", str(tmp_path / "r.html"), "--json"]) == 0
+    rep = json.loads(capsys.readouterr().out)
+    assert [c["id"] for c in rep["chain"]] == [doe["mission_id"], doe["id"], model_id, study_id]
+    text = (tmp_path / "r.html").read_text()
+    assert (f"mission {doe['mission_id']} -&gt; sample set {doe['id']} -&gt; model {model_id} -&gt; "
+            f"study {study_id}") in text

@@ -53,11 +53,30 @@ class _StoredColumns:
         self.cols = [list(stored.output_names).index(i.name) for i in items]
         self.band_columns = band_columns
         self.has_std = bool(getattr(stored.model, "_has_std", False))
-        self.X_train_ = np.zeros((0, space.n_var))  # fitted on the sample set, not on the study's archive
+        self.X_train_ = np.zeros((0, space.n_var))
         self.Y_train_ = np.zeros((0, len(self.cols)))
+        self._residuals = [np.zeros(0) for _ in self.cols]
+
+    def align(self, X, values):
+        """Set the archive rows ``X`` (true ``values``, this object's sign) that the model's cross-validation
+        predicted out of fold (the sample set's); their residuals are ``true - out-of-fold prediction``."""
+        self.X_train_ = np.asarray(X, float)
+        self.Y_train_ = np.full(values.shape, np.nan)
+        cv = self.stored.cv
+        if cv is None or self.stored.family not in cv.predictions or not len(X):
+            self._residuals = [np.zeros(0) for _ in self.cols]
+            return
+        oof = cv.predictions[self.stored.family]
+        same = np.all(np.isclose(self.X_train_[:, None, :], np.asarray(cv.X, float)[None, :, :], rtol=1e-12,
+                                 atol=0.0), axis=2)
+        hit = same.any(axis=1)
+        first = same.argmax(axis=1)
+        pred = np.column_stack([self.to_value(i, oof[first, c]) for i, c in zip(self.items, self.cols)])
+        self.Y_train_[hit] = values[hit]
+        self._residuals = [(self.Y_train_ - pred)[np.isfinite(self.Y_train_[:, j]), j] for j in range(len(self.cols))]
 
     def cv_residuals(self):
-        return [np.zeros(0) for _ in self.cols]
+        return self._residuals
 
     def predict(self, U, return_std=False):
         X = self.space.from_unit(np.atleast_2d(U))
@@ -100,10 +119,13 @@ class StoredSurrogates:
         self.p_model = FeasibilityModel(classifier, random_state)
 
     def fit(self, U, archive):
-        """Fit the feasibility classifier only (the stored regression is kept as it is)."""
+        """Fit the feasibility classifier only (the stored regression is kept as it is); the archive's
+        samples the model was cross-validated on get their out-of-fold predictions (:meth:`align`)."""
         from surromiss.optimize.problems import archive_arrays
 
-        _, _, _, ok = archive_arrays(self.spec, archive)
+        F, _, _, ok = archive_arrays(self.spec, archive)
+        good = ~archive.failed()
+        self.f_model.align(archive.X[good], F[good])
         self.p_model.fit(U, ok)
         self.uses_classifier_ = self.p_model.constant_ is None
         return self
