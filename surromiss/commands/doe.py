@@ -32,18 +32,19 @@ def register(subparsers):
     p.set_defaults(func=run)
 
 
-def _build_function(spec):
+def _build_mda(spec):
+    """Every discipline of the mission (a missing one is an error here, not skipped)."""
     try:
         from surromiss.mda import build_mda
     except ImportError as exc:
-        raise ConfigError(f"the MDA (surromiss.mda) is not available in this installation: {exc}") \
-            from None
-    return build_mda(spec).as_function()
+        raise ConfigError(f"the MDA (surromiss.mda) is not available in this installation: {exc}") from None
+    return build_mda(spec)
 
 
 def run(args) -> int:
     import surromiss
-    from surromiss.evaluate import make_runner, run_doe
+    from surromiss.evaluate import make_runner
+    from surromiss.pipeline import mission_function, run_doe_step
     from surromiss.repository import Repository
 
     if args.scheduler not in (None, "local") and args.workers is not None:
@@ -52,18 +53,18 @@ def run(args) -> int:
     spec = surromiss.load_mission(args.file)
     n, plan, seed = (mission_setting(spec, f"configuration.doe.{key}", getattr(args, key))
                      for key in ("n", "plan", "seed"))
-    function = _build_function(spec)
+    function = mission_function(spec, _build_mda(spec))
     repo = Repository(args.repo)
-    version = repo.save_mission(spec)
     runner = make_runner(workers=args.workers, scheduler=args.scheduler, timeout=args.timeout)
     try:
-        report = run_doe(function, plan=plan, n=n, seed=seed, runner=runner, store=repo,
-                         parents=[version["id"]], retry_failed=args.retry_failed,
-                         progress=False if (args.no_progress or args.json) else None)
+        step = run_doe_step(spec, repo, n=n, plan=plan, seed=seed, runner=runner, function=function,
+                            retry_failed=args.retry_failed, progress=False if (args.no_progress or args.json) else None)
     finally:
         runner.close()
-    out = dict(report.to_dict(), mission=spec.name, mission_version=version["version"],
-               mission_id=version["id"], plan=plan, seed=seed)
+        repo.close()
+    report = step.report
+    out = dict(report.to_dict(), mission=spec.name, mission_version=step.mission_version,
+               mission_id=step.mission_id, plan=plan, seed=seed)
     if args.json:
         print_json(out)
     else:

@@ -18,7 +18,7 @@ def run(args):
     from pathlib import Path
 
     from surromiss.errors import StoreError
-    from surromiss.report.study import write_study_report
+    from surromiss.pipeline import report_step
     from surromiss.repository import Repository
 
     repo = Repository(args.repo)
@@ -28,7 +28,7 @@ def run(args):
                              "give one with --repo or $SURROMISS_REPO")
         item = repo.catalog.resolve(args.id)
         out = Path(args.out or f"report-{item['id'][:12]}.html")
-        path = write_study_report(repo, item["id"], out)
+        path = report_step(repo, item["id"], out)
         chain = repo.lineage(item["id"])
     finally:
         repo.close()
