@@ -52,7 +52,8 @@ def main(argv=None):
                                seed=int(cfg["configuration.doe.seed"]), runner=runner, progress=False)
             print(f"DOE: {doe.report.n_ok} of {n_doe} samples computed ({doe.report.wall_s:.1f} s)", file=sys.stderr)
             problem = make_spec(objectives, constraints)
-            goals = list(dict.fromkeys([o.name for o in problem.objectives] + [c.name for c in problem.numeric_constraints]))
+            goals = list(dict.fromkeys([o.name for o in problem.objectives]
+                                       + [c.name for c in problem.numeric_constraints]))
             folds = min(int(cfg["configuration.surrogates.cv"]), doe.report.n_ok)
             fit = fit_step(repo, doe.sample_set_id, "kriging", cv=folds, outputs=goals)
             step = study_step(repo, spec, objectives=objectives, constraints=constraints, static=True,

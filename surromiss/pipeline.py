@@ -308,15 +308,16 @@ def prior_samples(repo, ref, spec, study_function, space):
     ss = _sample_set(repo, ref, "--from-doe")
     names = list(ss.manifest["design_space"]["names"])
     if names != list(space.names):
-        raise ConfigError(f"--from-doe {ref}: the sample set's design variables {names} are not the mission's {list(space.names)}")
+        raise ConfigError(f"--from-doe {ref}: the sample set's design variables {names} are not the mission's "
+                          f"{list(space.names)}")
     frame = ss.frame(include_failed=True)
     n_cases = int(getattr(spec, "n_cases", 1))
     if n_cases > 1:
         from surromiss.optimize.mapping import worst_case_samples
 
         if frame["case"].nunique() != n_cases:
-            raise ConfigError(f"--from-doe {ref}: the sample set has {frame['case'].nunique()} mission cases, the mission "
-                              f"{n_cases}")
+            raise ConfigError(f"--from-doe {ref}: the sample set has {frame['case'].nunique()} mission cases, "
+                              f"the mission {n_cases}")
         frame = worst_case_samples(frame, study_function, names)
     elif "case" in frame.columns and len(frame):
         frame = frame[frame["case"] == frame["case"].min()]

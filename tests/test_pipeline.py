@@ -102,8 +102,9 @@ def test_static_study_on_a_stored_rbf_model_verifies_its_front(chain, tmp_path):
 def test_a_stored_model_is_checked_against_the_mission(chain, write_mission):
     spec, repo, doe, fit = chain
     kw = dict(static=True, function=Toy(spec), runner=SerialRunner(), n_verify=2, pop_size=8, n_gen=2)
-    with pytest.raises(ConfigError, match=r"objective 'maximize stable_fraction' needs output 'stable_fraction', "
-                                          r"the model's outputs are corridor_mean_width, corridor_min_width, footprint_area"):
+    with pytest.raises(ConfigError, match=r"objective 'maximize stable_fraction' needs output 'stable_fraction', the "
+                                          r"model's outputs are corridor_mean_width, corridor_min_width, "
+                                          r"footprint_area"):
         study_step(repo, spec, objectives=["maximize stable_fraction"], model=fit.models["rsm"], **kw)
     one = fit_step(repo, doe.sample_set_id, "rsm", cv=4, inputs=["system.cog.dx"], outputs=["footprint_area"])
     with pytest.raises(ConfigError, match=r"its inputs \['system.cog.dx'\] are not the mission's design variables"):
