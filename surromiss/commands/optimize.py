@@ -6,6 +6,13 @@ returned front holds true MDA evaluations only, each with its surrogate predicti
 parameters (several mission cases) is optimised on the worst case over its cases (every true
 evaluation runs each case) and also gets the common feasible design space: which designs fly
 every mission, which fly some but not all.
+
+``--from-model ID --static`` runs NSGA-II on a stored, cross-validated model (no refit, no DOE) and
+verifies ``--n-verify`` front designs on the true MDA, each with its prediction, error and whether
+the error is inside the model's cross-validated band; without ``--static`` a dynamic study starts
+from that model (its sample set as prior evaluations, its family and hyper-parameters as the warm
+start). The study runs through :func:`surromiss.pipeline.study_step`; saved with ``--repo`` it is
+linked to its mission version, sample set and model.
 """
 
 from __future__ import annotations
@@ -50,19 +57,14 @@ def register(subparsers):
     p.add_argument("--from-doe", default=None, metavar="SET",
                    help="start from this sample set of --repo (id or unique prefix) instead of a new DOE; "
                         "its evaluations are not counted in the budget")
+    p.add_argument("--from-model", default=None, metavar="MODEL",
+                   help="start from this stored model of --repo (id or unique prefix): with --static, NSGA-II "
+                        "on the model itself and its front verified; else a dynamic study warm-started from it")
     p.add_argument("--ref-point", type=float, nargs="+", default=None, metavar="V",
                    help="hypervolume reference point, one value per objective in its own sign and SI "
                         "units (default: set from the evaluations)")
     p.add_argument("--json", action="store_true", help="print the result as JSON")
     p.set_defaults(func=run)
-
-
-def _mission_function(spec):
-    try:
-        from surromiss.mda import MissionFunction
-    except ImportError as exc:
-        raise ConfigError(f"the MDA (surromiss.mda) is not available in this installation: {exc}") from None
-    return MissionFunction(spec, allow_missing=True)
 
 
 def _settings(args, spec):
@@ -77,47 +79,37 @@ def _settings(args, spec):
 
 def run(args) -> int:
     import surromiss
-    from surromiss.optimize import DynamicStudy, StaticStudy, common_feasible_space
+    from surromiss.optimize import common_feasible_space
     from surromiss.optimize.mapping import OutputModels, performance_maps
     from surromiss.optimize.problems import archive_arrays
     from surromiss.optimize.result import write_json_atomic
+    from surromiss.pipeline import mission_function, study_step
 
     spec = surromiss.load_mission(args.file)
     objectives, constraints, budget, seed, mode = _settings(args, spec)
-    space = spec.design_space
-    if space.n_var == 0:
-        raise ConfigError(f"mission {spec.name!r} has no optimization parameter: nothing to optimise")
-    function = _mission_function(spec)
+    function = mission_function(spec)
     _check_names(function, objectives, constraints)
-    n_cases = int(getattr(spec, "n_cases", 1))
-    study_function = function
-    if n_cases > 1:  # several missions: optimise the worst case over them
-        from surromiss.optimize import WorstCaseFunction, make_spec
-
-        study_function = WorstCaseFunction(function, list(range(n_cases)), make_spec(objectives, constraints))
-    if args.from_doe and not args.repo:
-        raise ConfigError("--from-doe needs --repo: the repository that holds the sample set")
+    for flag, given in (("--from-doe", args.from_doe), ("--from-model", args.from_model)):
+        if given and not args.repo:
+            raise ConfigError(f"{flag} needs --repo: the repository that holds it")
+    if args.from_doe and args.from_model:
+        raise ConfigError("give --from-doe or --from-model, not both (a model starts from its own sample set)")
     if args.ref_point is not None and len(args.ref_point) != len(objectives):
         raise ConfigError(f"--ref-point needs one value per objective ({len(objectives)}), got {len(args.ref_point)}")
-    repo, links, initial = None, None, None
+    static = mode == "static"
+    kw = dict(budget=budget, seed=seed, output_dir=args.out, ref_point=args.ref_point)
+    kw.update(dict(n_verify=args.n_verify) if static else dict(n_init=args.n_init, batch_size=args.batch_size))
+    n_cases = int(getattr(spec, "n_cases", 1))
+    repo = None
     if args.repo:
         from surromiss.repository import Repository
 
         repo = Repository(args.repo)
-        info = repo.save_mission(spec)
-        links = {"mission_id": info["id"], "mission_name": info["name"], "mission_version": info["version"]}
-        if args.from_doe:
-            initial, links["sample_set_id"] = _prior_samples(repo, args.from_doe, spec, study_function, space)
     runner = _runner(args.workers)
-    kw = dict(budget=budget, seed=seed, runner=runner, as_dict=True, repository=repo, output_dir=args.out,
-              name=getattr(spec, "name", "mission"), initial=initial, links=links, ref_point=args.ref_point)
     try:
-        if mode == "static":
-            study = StaticStudy(study_function, space, objectives, constraints, n_verify=args.n_verify, **kw)
-        else:
-            study = DynamicStudy(study_function, space, objectives, constraints, n_init=args.n_init,
-                                 batch_size=args.batch_size, **kw)
-        result = study.run()
+        step = study_step(repo, spec, objectives=objectives, constraints=constraints, static=static,
+                          model=args.from_model, sample_set=args.from_doe, function=function, runner=runner, **kw)
+        study, result = step.study, step.result
         out = _summary(result)
         if args.maps and study.space_.n_var < 2:
             out["maps"] = []
@@ -133,7 +125,7 @@ def run(args) -> int:
                 out["maps_file"] = write_json_atomic(os.path.join(args.out, "maps.json"), {"maps": maps})
         out["n_cases"] = n_cases
         if args.cases or n_cases > 1:
-            common = common_feasible_space(function, space, list(range(n_cases)), objectives, constraints,
+            common = common_feasible_space(function, spec.design_space, list(range(n_cases)), objectives, constraints,
                                            n_samples=args.n_cases_samples, runner=runner, as_dict=True,
                                            seed=seed)
             out["common_feasible"] = {
@@ -151,6 +143,10 @@ def run(args) -> int:
         close = getattr(runner, "close", None)
         if close:
             close()
+        if repo is not None:
+            repo.close()
+    out.update(study_id=step.study_id, chain={k: step.links.get(k) for k in ("mission_id", "sample_set_id",
+                                                                                "model_id")})
     if args.json:
         print_json(out)
     else:
@@ -159,7 +155,23 @@ def run(args) -> int:
         print_table(rows, list(out["variables"]) + list(out["objectives"]) + ["trusted"])
         print(f"{out['n_evaluations']} true evaluations, {len(rows)} points on the verified front, "
               f"{sum(out['front']['trusted'])} trusted", file=sys.stderr)
+        _print_verification(out)
+        if step.study_id:
+            print(f"study {step.study_id}; report with: surromiss report {step.study_id} --repo {args.repo}",
+                  file=sys.stderr)
     return 0
+
+
+def _print_verification(out):
+    """The verified designs of a study on a stored model: prediction, error, trusted."""
+    ver = out.get("verification")
+    if not ver or "trusted" not in ver:
+        return
+    names = out["objectives"]
+    print_table([dict(zip(out["variables"], x), **{f"{n} pred": p for n, p in zip(names, fp)},
+                      **{f"{n} error": e for n, e in zip(names, er)}, trusted=t)
+                 for x, fp, er, t in zip(ver["X"], ver["F_pred"], ver["error"], ver["trusted"])],
+                list(out["variables"]) + [f"{n} pred" for n in names] + [f"{n} error" for n in names] + ["trusted"])
 
 
 def _check_names(function, objectives, constraints):
@@ -173,30 +185,6 @@ def _check_names(function, objectives, constraints):
     problem = make_spec(objectives, constraints)
     check_outputs(mda.disciplines, [o.name for o in problem.objectives], "objective")
     check_outputs(mda.disciplines, [c.name for c in problem.constraints], "constraint")
-
-
-def _prior_samples(repo, ref, spec, study_function, space):
-    """The sample set ``ref`` as the study's prior evaluations (worst case over the cases)."""
-    from surromiss.errors import StoreError
-
-    try:
-        ss = repo.sample_set(ref)
-    except (StoreError, LookupError) as exc:
-        raise ConfigError(f"--from-doe {ref}: {exc}") from None
-    names = list(ss.manifest["design_space"]["names"])
-    if names != list(space.names):
-        raise ConfigError(f"--from-doe {ref}: the sample set's design variables {names} are not the mission's "
-                          f"{list(space.names)}")
-    frame = ss.frame(include_failed=True)
-    n_cases = int(getattr(spec, "n_cases", 1))
-    if n_cases > 1:
-        from surromiss.optimize.mapping import worst_case_samples
-
-        if frame["case"].nunique() != n_cases:
-            raise ConfigError(f"--from-doe {ref}: the sample set has {frame['case'].nunique()} mission cases, "
-                              f"the mission {n_cases}")
-        frame = worst_case_samples(frame, study_function, names)
-    return frame, ss.id
 
 
 def _runner(workers):
@@ -215,4 +203,4 @@ def _summary(result) -> dict:
     return {"variables": list(result.variable_names), "objectives": list(result.objective_names),
             "n_evaluations": result.n_evaluations, "front": d["front"], "predicted": d["predicted"],
             "history": d["history"], "saved": result.extra.get("saved", {}),
-            "stop_reason": result.extra.get("stop_reason")}
+            "stop_reason": result.extra.get("stop_reason"), "verification": d["extra"].get("verification")}
