@@ -32,19 +32,21 @@ def register(subparsers):
     p.set_defaults(func=run)
 
 
-def _build_mda(spec):
-    """Every discipline of the mission (a missing one is an error here, not skipped)."""
+def _build_function(spec):
+    """The MDA function of every discipline of the mission (a missing one is an error here, not skipped)."""
+    from surromiss.pipeline import mission_function
+
     try:
         from surromiss.mda import build_mda
     except ImportError as exc:
         raise ConfigError(f"the MDA (surromiss.mda) is not available in this installation: {exc}") from None
-    return build_mda(spec)
+    return mission_function(spec, build_mda(spec))
 
 
 def run(args) -> int:
     import surromiss
     from surromiss.evaluate import make_runner
-    from surromiss.pipeline import mission_function, run_doe_step
+    from surromiss.pipeline import run_doe_step
     from surromiss.repository import Repository
 
     if args.scheduler not in (None, "local") and args.workers is not None:
@@ -53,7 +55,7 @@ def run(args) -> int:
     spec = surromiss.load_mission(args.file)
     n, plan, seed = (mission_setting(spec, f"configuration.doe.{key}", getattr(args, key))
                      for key in ("n", "plan", "seed"))
-    function = mission_function(spec, _build_mda(spec))
+    function = _build_function(spec)
     repo = Repository(args.repo)
     runner = make_runner(workers=args.workers, scheduler=args.scheduler, timeout=args.timeout)
     try:

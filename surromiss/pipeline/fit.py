@@ -1,0 +1,143 @@
+"""Fit step: surrogate families cross-validated on a stored sample set and stored (parent: the set)."""
+
+from __future__ import annotations
+
+import warnings
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from surromiss.errors import ConfigError, StoreError
+from surromiss.pipeline.columns import choose_columns
+
+__all__ = ["FAMILIES", "FitStep", "fit_models", "fit_step", "make_families", "store_models"]
+
+#: every surrogate family of the catalogue, in the order ``surromiss fit`` lists them
+FAMILIES = "kriging,rbf,mars,svr,ffnn,rsm"
+
+
+def make_families(families, seed=0) -> dict:
+    """``{family: unfitted surrogate}`` from ``"kriging,rbf"`` (or a list), seeded where a family takes one."""
+    from surromiss.surrogates import MODELS, make_model
+
+    names = [v.strip() for v in families.split(",") if v.strip()] if isinstance(families, str) else list(families)
+    if not names:
+        raise ConfigError("no surrogate family given; expected some of " + ", ".join(MODELS))
+    out = {}
+    for n in names:
+        key = n.lower()
+        if key not in MODELS:
+            raise ConfigError(f"unknown surrogate {n!r}; expected some of {', '.join(MODELS)}")
+        if key == "ffnn":
+            try:
+                import torch  # noqa: F401
+            except ImportError:
+                raise ConfigError("the ffnn surrogate needs torch: pip install 'surromiss[nn]'") from None
+        params = {"random_state": seed} if "random_state" in MODELS[key]().get_params() else {}
+        out[key] = make_model(key, **params)
+    return out
+
+
+def fit_models(X, Y, models, *, cv=5, seed=0, input_names=None, output_names=None):
+    """Cross-validate ``models`` (``{family: surrogate}``) on the rows of ``Y`` finite everywhere.
+
+    Returns
+    -------
+    CVResult
+        Of :func:`surromiss.surrogates.cross_validate_models` (with every family fitted on all rows).
+    ok : (n,) bool
+        The rows used.
+    """
+    from surromiss.surrogates import NaNTargetWarning, cross_validate_models
+
+    ok = np.all(np.isfinite(Y), axis=1)
+    n_ok = int(ok.sum())
+    if n_ok == 0:
+        raise ConfigError("every sample has a missing (NaN) output: nothing to fit")
+    if cv != "loo" and cv > n_ok:
+        raise ConfigError(f"{cv}-fold cross-validation needs at least {cv} samples with every output finite, "
+                          f"got {n_ok}")
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", NaNTargetWarning)
+        res = cross_validate_models(models, X[ok], Y[ok], cv=cv, random_state=seed, input_names=input_names,
+                                    output_names=output_names)
+    return res, ok
+
+
+def store_models(repo, res, models, X, Y, *, parents=(), label="samples", meta=None, only=None) -> dict:
+    """Store every family of ``res`` (or those in ``only``) fitted on all ``X, Y``; ``{family: id}``."""
+    from sklearn.base import clone
+
+    ids = {}
+    for fam, model in models.items():
+        if only is not None and fam not in only:
+            continue
+        full = res.estimators.get(fam)
+        full = clone(model).fit(X, Y) if full is None else full
+        ids[fam] = repo.save_model(full, cv_result=res, family=fam, name=f"{label}: {fam}", parents=list(parents),
+                                   meta=dict(meta or {}))["id"]
+    return ids
+
+
+@dataclass
+class FitStep:
+    """What :func:`fit_step` stored: ``models`` (family -> id), the best family and the CV run."""
+
+    sample_set_id: str
+    models: dict
+    best: str
+    cv: object = field(repr=False)
+    inputs: list = field(default_factory=list)
+    outputs: list = field(default_factory=list)
+    skipped: dict = field(default_factory=dict)
+    n_excluded: int = 0
+
+    @property
+    def best_id(self):
+        return self.models.get(self.best)
+
+
+def fit_step(repo, sample_set_ref, families=FAMILIES, *, cv=5, outputs=None, inputs=None, seed=0,
+             store="all", name=None) -> FitStep:
+    """Cross-validate surrogate families on a stored sample set and store them (parent: the set).
+
+    Parameters
+    ----------
+    repo : Repository
+    sample_set_ref : str
+        Sample-set id (or unique prefix).
+    families : str or list of str
+        Comma-separated families (default every one).
+    cv : int or "loo"
+    outputs, inputs : list of str, optional
+        Default: the set's design variables and every figure of merit (:func:`default_outputs`).
+    seed : int
+        Of the folds and the models.
+    store : "all", "best" or "none"
+        Which fitted families go into the store.
+    name : str, optional
+        Label of the stored models (default the sample set's name).
+    """
+    from surromiss.report.accuracy import best_family
+
+    if store not in ("all", "best", "none"):
+        raise ConfigError(f"store must be 'all', 'best' or 'none', got {store!r}")
+    ss = _sample_set(repo, sample_set_ref)
+    df = ss.frame()
+    inputs, outputs, skipped = choose_columns(df, ss.manifest, inputs, outputs,
+                                              min_finite=2 if cv == "loo" else cv)
+    models = make_families(families, seed)
+    X, Y = df[inputs].to_numpy(dtype=float), df[outputs].to_numpy(dtype=float)
+    res, ok = fit_models(X, Y, models, cv=cv, seed=seed, input_names=inputs, output_names=outputs)
+    best = best_family(res)
+    ids = {} if store == "none" else store_models(
+        repo, res, models, X[ok], Y[ok], parents=[ss.id], label=name or ss.manifest.get("name") or ss.id[:12],
+        only={best} if store == "best" else None)
+    return FitStep(ss.id, ids, best, res, inputs, outputs, skipped, int(len(Y) - ok.sum()))
+
+
+def _sample_set(repo, ref, label="sample set"):
+    try:
+        return repo.sample_set(ref)
+    except (StoreError, LookupError) as exc:
+        raise ConfigError(f"{label} {ref}: {exc}") from None
