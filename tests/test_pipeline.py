@@ -55,7 +55,7 @@ def test_doe_and_fit_steps_store_the_chain(chain):
     again = fit_step(repo, doe.sample_set_id, "kriging,rbf,rsm", cv=4, store="best")
     assert again.models == {fit.best: fit.models[fit.best]}  # same model, same id
     with pytest.raises(ConfigError, match="store must be"):
-        fit_step(repo, doe.sample_set_id, "rsm", store="some")
+        fit_step(repo, doe.sample_set_id, "rsm", cv=4, store="some")
 
 
 def test_static_study_on_a_stored_rbf_model_verifies_its_front(chain, tmp_path):

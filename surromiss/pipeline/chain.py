@@ -11,7 +11,7 @@ from pathlib import Path
 import numpy as np
 
 from surromiss.errors import ConfigError
-from surromiss.pipeline.doe import mission_function, run_doe_step
+from surromiss.pipeline.doe import mission_function, mission_value, run_doe_step
 from surromiss.pipeline.fit import fit_step
 from surromiss.pipeline.study import report_step, save_study_step, study_step
 
@@ -117,15 +117,6 @@ class ChainSettings:
     name: str = "chain"
 
 
-def _cfg(spec, key, given):
-    if given is not None:
-        return given
-    value = spec.nominal().get(key)
-    if value is None:
-        raise ConfigError(f"the mission {spec.name!r} gives no {key} and none was given")
-    return value
-
-
 def _json_bytes(obj) -> bytes:
     from surromiss.optimize.result import _jsonable
 
@@ -193,9 +184,9 @@ def run_chain(spec, out_dir, settings: ChainSettings, *, runner=None, progress=N
         outputs = list(make_spec(objectives, constraints).output_names)
 
         t = time.perf_counter()
-        n_doe = int(_cfg(spec, "configuration.doe.n", settings.n_doe))
-        seed = int(_cfg(spec, "configuration.doe.seed", settings.seed))
-        plan = _cfg(spec, "configuration.doe.plan", settings.plan)
+        n_doe = int(mission_value(spec, "configuration.doe.n", settings.n_doe))
+        seed = int(mission_value(spec, "configuration.doe.seed", settings.seed))
+        plan = mission_value(spec, "configuration.doe.plan", settings.plan)
         prog.step(f"DOE: {n_doe} x {spec.n_cases} MDA evaluations ({plan}, seed {seed}, {settings.workers} workers)")
         function = mission_function(spec, mda)  # workers get this MDA (26 kB pickled) instead of building theirs
         doe = run_doe_step(spec, repo, n=n_doe, plan=plan, seed=seed, runner=runner, function=function,
@@ -206,8 +197,8 @@ def run_chain(spec, out_dir, settings: ChainSettings, *, runner=None, progress=N
 
         t = time.perf_counter()
         prog.step(f"surrogates with cross-validation on {', '.join(outputs)}")
-        families = settings.models or ",".join(_cfg(spec, "configuration.surrogates.models", None))
-        cv = int(_cfg(spec, "configuration.surrogates.cv", settings.cv))
+        families = settings.models or ",".join(mission_value(spec, "configuration.surrogates.models", None))
+        cv = int(mission_value(spec, "configuration.surrogates.cv", settings.cv))
         n_ok = int(np.all(np.isfinite(rep.sample_set.arrays(outputs)[1]), axis=1).sum())
         fit, model_note = None, ""
         if n_ok < max(cv, 4):
@@ -221,7 +212,7 @@ def run_chain(spec, out_dir, settings: ChainSettings, *, runner=None, progress=N
         prog.note(f"model {model_id}: best family {fit.best}" if fit else f"surrogates not fitted: {model_note}")
 
         t = time.perf_counter()
-        budget = int(_cfg(spec, "configuration.optimization.budget", settings.budget))
+        budget = int(mission_value(spec, "configuration.optimization.budget", settings.budget))
         prog.step(f"dynamic NSGA-II study on {study_family or 'GP'} surrogates, from the {rep.n_ok} DOE samples: "
                   f"{budget} more true MDA evaluations, batches of {settings.batch_size}")
         step = study_step(repo, spec, objectives=objectives, constraints=constraints, sample_set=doe.sample_set_id,

@@ -6,7 +6,7 @@ from dataclasses import dataclass, field
 
 from surromiss.errors import ConfigError
 
-__all__ = ["DoeStep", "mission_function", "run_doe_step"]
+__all__ = ["DoeStep", "mission_function", "mission_value", "run_doe_step"]
 
 
 def mission_function(spec, mda=None):
@@ -21,6 +21,18 @@ def mission_function(spec, mda=None):
     return mda.as_function() if mda is not None else MissionFunction(spec, allow_missing=True)
 
 
+def mission_value(spec, key, given=None):
+    """``given`` unless None, else the mission's value of setting ``key`` (e.g.
+    ``configuration.doe.n``: the validated spec holds the schema's declared default when the file
+    is silent); the pipeline has no default of its own."""
+    if given is not None:
+        return given
+    value = spec.nominal().get(key)
+    if value is None:
+        raise ConfigError(f"the mission {spec.name!r} gives no {key} and none was given")
+    return value
+
+
 @dataclass
 class DoeStep:
     """What :func:`run_doe_step` stored: the mission version and the sample set (with its run report)."""
@@ -31,7 +43,7 @@ class DoeStep:
     report: object = field(repr=False)
 
 
-def run_doe_step(spec, repo, *, n, plan="lhs", seed=0, runner=None, function=None, progress=None,
+def run_doe_step(spec, repo, *, n=None, plan=None, seed=None, runner=None, function=None, progress=None,
                  retry_failed=False) -> DoeStep:
     """Store the mission version, then a DOE of its MDA as a sample set whose parent is that version.
 
@@ -40,7 +52,8 @@ def run_doe_step(spec, repo, *, n, plan="lhs", seed=0, runner=None, function=Non
     spec : MissionSpec
     repo : Repository
     n, plan, seed
-        The sampling plan (:func:`surromiss.sampling.sample`).
+        The sampling plan (:func:`surromiss.sampling.sample`); None: the mission's
+        ``configuration.doe`` value.
     runner : Runner, optional
         Default: :func:`surromiss.evaluate.run_doe`'s.
     function : callable, optional
@@ -52,6 +65,8 @@ def run_doe_step(spec, repo, *, n, plan="lhs", seed=0, runner=None, function=Non
 
     version = repo.save_mission(spec)
     function = function if function is not None else mission_function(spec)
-    report = run_doe(function, plan=plan, n=n, seed=seed, runner=runner, store=repo, parents=[version["id"]],
+    n, plan, seed = (mission_value(spec, f"configuration.doe.{k}", v) for k, v in (("n", n), ("plan", plan),
+                                                                                   ("seed", seed)))
+    report = run_doe(function, plan=plan, n=int(n), seed=int(seed), runner=runner, store=repo, parents=[version["id"]],
                      retry_failed=retry_failed, progress=progress)
     return DoeStep(version["id"], int(version["version"]), report.set_id, report)

@@ -38,7 +38,7 @@ def make_families(families, seed=0) -> dict:
     return out
 
 
-def fit_models(X, Y, models, *, cv=5, seed=0, input_names=None, output_names=None):
+def fit_models(X, Y, models, *, cv, seed=0, input_names=None, output_names=None):
     """Cross-validate ``models`` (``{family: surrogate}``) on the rows of ``Y`` finite everywhere.
 
     Returns
@@ -97,7 +97,7 @@ class FitStep:
         return self.models.get(self.best)
 
 
-def fit_step(repo, sample_set_ref, families=FAMILIES, *, cv=5, outputs=None, inputs=None, seed=0,
+def fit_step(repo, sample_set_ref, families, *, cv, outputs=None, inputs=None, seed=0,
              store="all", name=None) -> FitStep:
     """Cross-validate surrogate families on a stored sample set and store them (parent: the set).
 
@@ -107,8 +107,10 @@ def fit_step(repo, sample_set_ref, families=FAMILIES, *, cv=5, outputs=None, inp
     sample_set_ref : str
         Sample-set id (or unique prefix).
     families : str or list of str
-        Comma-separated families (default every one).
+        Comma-separated families (e.g. :data:`FAMILIES`, every one, as ``surromiss fit``; the
+        mission's ``configuration.surrogates.models``, as the demo).
     cv : int or "loo"
+        Folds (the mission's ``configuration.surrogates.cv``, or the user's).
     outputs, inputs : list of str, optional
         Default: the set's design variables and every figure of merit (:func:`default_outputs`).
     seed : int

@@ -10,7 +10,7 @@ from pathlib import Path
 import numpy as np
 
 from surromiss.errors import ConfigError, StoreError
-from surromiss.pipeline.doe import mission_function
+from surromiss.pipeline.doe import mission_function, mission_value
 from surromiss.pipeline.fit import _sample_set
 
 __all__ = ["StudyStep", "prior_samples", "report_step", "save_study_step", "study_step", "warm_start_surrogate"]
@@ -121,7 +121,9 @@ def study_step(repo, spec, *, objectives, constraints=(), static=False, model=No
     save : bool, default True
         Store the study now (False: later, with :func:`save_study_step`, e.g. with more files).
     **study_kw
-        Passed to :class:`~surromiss.optimize.StaticStudy` / :class:`~surromiss.optimize.DynamicStudy`.
+        ``budget`` and ``seed`` default to the mission's ``configuration.optimization`` values (a
+        static study on a stored model spends ``n_verify`` evaluations); the rest is passed to
+        :class:`~surromiss.optimize.StaticStudy` / :class:`~surromiss.optimize.DynamicStudy`.
     """
     from surromiss.optimize import DynamicStudy, StaticStudy, WorstCaseFunction, make_spec
 
@@ -131,6 +133,9 @@ def study_step(repo, spec, *, objectives, constraints=(), static=False, model=No
     if (model or sample_set) and repo is None:
         raise ConfigError("a study from a stored model or sample set needs the repository that holds it")
     problem = make_spec(objectives, constraints)
+    study_kw = dict(study_kw)
+    for key in ("budget", "seed"):
+        study_kw[key] = mission_value(spec, f"configuration.optimization.{key}", study_kw.get(key))
     function = function if function is not None else mission_function(spec)
     n_cases = int(getattr(spec, "n_cases", 1))
     study_function = function if n_cases <= 1 else WorstCaseFunction(function, list(range(n_cases)), problem)
@@ -171,12 +176,13 @@ def _load_model(repo, ref):
 
 def _from_model(stored, space, problem, static, study_kw):
     """The study's keywords for a start from ``stored`` (checked against the design space and goals)."""
+    from surromiss.optimize.infill import StaticInfill
     from surromiss.optimize.stored import StoredSurrogates, check_stored_model
 
     check_stored_model(stored, space, problem)
     kw = dict(study_kw, n_init=0)
     if static:
-        n_verify = int(kw.get("n_verify", 10))
+        n_verify = int(kw["n_verify"]) if "n_verify" in kw else StaticInfill().n_verify
         kw.update(surrogates=StoredSurrogates(stored, space, problem, random_state=kw.get("seed")),
                   budget=n_verify)
     else:
