@@ -136,3 +136,28 @@ def test_doe_fit_report_chain_on_horus(tmp_path, capsys, horus_path):
         text = build_study_report(repo, study["id"]).render()
     mission_id = repo.lineage(sm.id)[0]["id"]
     assert f"mission {mission_id} -&gt; sample set {set_id} -&gt; model {sm.id} -&gt; study {study['id']}" in text
+
+
+def test_fit_defaults_come_from_the_sample_sets_mission(tmp_path, capsys):
+    """Without --models/--cv, fit takes configuration.surrogates of the mission version the sample
+    set was drawn from; without those keys, the declared defaults."""
+    repo = Repository(tmp_path / "repo")
+    content = {"a": {"kind": "optimization", "lower": 0.0, "upper": 2.0},
+               "configuration.surrogates.models": {"kind": "invariant", "value": ["rsm"]},
+               "configuration.surrogates.cv": {"kind": "invariant", "value": 4}}
+    mission = repo.save_mission(content, name="toy-rsm")
+    doe = run_doe(_toy, SPACE, plan="lhs", n=12, seed=1, runner=SerialRunner(), store=repo, parents=[mission["id"]])
+    repo.close()
+    assert main(["fit", str(tmp_path / "repo" / "doe" / doe.set_id), "--no-save", "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert set(out["metrics"]) == {"rsm"} and out["cv"] == "4-fold"
+
+
+def test_fit_defaults_without_a_mission_are_the_declared_ones(sample_set, capsys):
+    from surromiss.commands._common import declared_default
+
+    root, set_id, _ = sample_set  # its mission sets no configuration.surrogates
+    assert main(["fit", str(root / "doe" / set_id), "--no-save", "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert set(out["metrics"]) == set(declared_default("configuration.surrogates.models"))
+    assert out["cv"] == f"{declared_default('configuration.surrogates.cv')}-fold"

@@ -23,7 +23,7 @@ from pathlib import Path
 
 import numpy as np
 
-from surromiss.commands._common import print_json, print_table
+from surromiss.commands._common import declared_default, default_help, print_json, print_table
 from surromiss.errors import ConfigError
 from surromiss.pipeline import FAMILIES, choose_columns, default_outputs, fit_models, make_families, store_models
 
@@ -36,9 +36,11 @@ log = logging.getLogger(__name__)
 def register(sub):
     p = sub.add_parser("fit", help="fit and cross-validate surrogates on a sample set, store them in the repository")
     p.add_argument("samples", help="sample-set folder (REPO/doe/<id>), sample-set id of --repo, or a CSV/Parquet file")
-    p.add_argument("--models", default=FAMILIES,
-                   help="comma-separated families (kriging,rbf,mars,svr,ffnn,rsm)")
-    p.add_argument("--cv", default="5", help="number of folds, or 'loo' (default 5)")
+    p.add_argument("--models", default=None,
+                   help=default_help(f"comma-separated families ({FAMILIES})", "configuration.surrogates.models")
+                   + "; the mission file is the sample set's mission version in its repository")
+    p.add_argument("--cv", default=None,
+                   help=default_help("number of folds, or 'loo'", "configuration.surrogates.cv"))
     p.add_argument("--inputs", help="comma-separated input columns")
     p.add_argument("--outputs", help="comma-separated output columns (default: every figure of merit)")
     p.add_argument("--repo", default=None, metavar="DIR",
@@ -95,6 +97,30 @@ def _read_table(path: Path, repo_arg):
     return df, manifest, None, None
 
 
+def _mission_defaults(repo_root, set_id, models, cv):
+    """``--models`` and ``--cv`` as given, else the sample set's mission's configuration.surrogates
+    values (the mission version it was sampled from), else the declared defaults."""
+    content = {}
+    if repo_root is not None and set_id is not None and (models is None or cv is None):
+        from surromiss.repository import Repository
+
+        with Repository(repo_root) as repo:
+            mission = next((e for e in repo.lineage(set_id) if e["kind"] == "mission"), None)
+            item = repo.catalog.get_item(mission["id"]) if mission else None
+            content = (item or {}).get("content") or {}
+
+    def value(key, given):
+        if given is not None:
+            return given
+        entry = content.get(key)
+        return declared_default(key) if not isinstance(entry, dict) or entry.get("value") is None \
+            else entry["value"]
+
+    families = value("configuration.surrogates.models", models)
+    folds = value("configuration.surrogates.cv", cv)
+    return (",".join(families) if isinstance(families, (list, tuple)) else str(families)), str(folds)
+
+
 def _split_names(value):
     return [v.strip() for v in value.split(",") if v.strip()] if value else None
 
@@ -116,8 +142,9 @@ def run(args):
     from surromiss.report.accuracy import accuracy_summary, best_family
 
     path = Path(args.samples)
-    cv = _parse_cv(args.cv)
     df, manifest, repo_root, set_id = _read_table(path, args.repo)
+    args.models, args.cv = _mission_defaults(repo_root, set_id, args.models, args.cv)
+    cv = _parse_cv(args.cv)
     inputs, outputs, skipped = choose_columns(df, manifest, _split_names(args.inputs), _split_names(args.outputs),
                                               min_finite=2 if cv == "loo" else cv)
     if not _split_names(args.models):
