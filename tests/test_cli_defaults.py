@@ -7,7 +7,8 @@ from dataclasses import dataclass
 import pytest
 
 from surromiss.cli import main
-from surromiss.commands._common import declared_default, mission_setting
+from surromiss.commands._common import declared_default
+from surromiss.pipeline import mission_value
 from surromiss.disciplines.base import schema_default
 from surromiss.mission import load_mission
 from surromiss.disciplines.settings import setting
@@ -65,9 +66,9 @@ def test_one_declared_default_per_drifted_setting():
 
 def test_the_mission_files_value_beats_the_declared_default_and_the_option_beats_both(horus_path):
     spec = load_mission(horus_path)  # configuration.doe.n = 40, optimization.budget = 60
-    assert mission_setting(spec, "configuration.doe.n") == 40
-    assert mission_setting(spec, "configuration.doe.n", 7) == 7
-    assert mission_setting(spec, "configuration.optimization.budget") == 60
+    assert mission_value(spec, "configuration.doe.n") == 40
+    assert mission_value(spec, "configuration.doe.n", 7) == 7
+    assert mission_value(spec, "configuration.optimization.budget") == 60
 
 
 def test_changing_the_declared_default_changes_help_and_behaviour(capsys, tmp_path, write_mission, fresh_defaults):

@@ -1,9 +1,9 @@
 """Helpers shared by the sub-commands: mission-file defaults, JSON output and table printing.
 
 An option with a mission-file counterpart (``doe --n`` and ``configuration.doe.n``, ...) has
-``default=None`` in argparse: :func:`mission_setting` then gives the mission file's value, else
-the one default the schema declares (:func:`declared_default`), and :func:`default_help` says so
-in ``--help``. No command keeps a default of its own for such an option.
+``default=None`` in argparse: :func:`surromiss.pipeline.mission_value` then gives the validated
+mission's value (the file's, else the one default the schema declares, :func:`declared_default`),
+and :func:`default_help` says so in ``--help``. No command keeps a default of its own for such an option.
 """
 
 from __future__ import annotations
@@ -20,15 +20,6 @@ def declared_default(key: str):
     from surromiss.disciplines.base import schema_default
 
     return schema_default(key)
-
-
-def mission_setting(spec, key: str, given=None):
-    """``given`` (a command-line value) unless None, else the mission file's value of ``key``,
-    else :func:`declared_default`."""
-    if given is not None:
-        return given
-    value = spec.nominal().get(key)
-    return declared_default(key) if value is None else value
 
 
 def default_help(text: str, key: str) -> str:

@@ -4,8 +4,9 @@ from __future__ import annotations
 
 import sys
 
-from surromiss.commands._common import default_help, mission_setting, print_json, print_table
+from surromiss.commands._common import default_help, print_json, print_table
 from surromiss.errors import ConfigError
+from surromiss.pipeline import mission_value
 
 
 def register(subparsers):
@@ -53,7 +54,7 @@ def run(args) -> int:
         raise ConfigError("--workers sets local workers; with a remote --scheduler the cluster "
                           "decides (drop one of the two)")
     spec = surromiss.load_mission(args.file)
-    n, plan, seed = (mission_setting(spec, f"configuration.doe.{key}", getattr(args, key))
+    n, plan, seed = (mission_value(spec, f"configuration.doe.{key}", getattr(args, key))
                      for key in ("n", "plan", "seed"))
     function = _build_function(spec)
     repo = Repository(args.repo)

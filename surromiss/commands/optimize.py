@@ -21,8 +21,9 @@ import os
 import sys
 
 
-from surromiss.commands._common import default_help, mission_setting, print_json, print_table
+from surromiss.commands._common import default_help, print_json, print_table
 from surromiss.errors import ConfigError
+from surromiss.pipeline import mission_value
 
 
 def register(subparsers):
@@ -69,7 +70,7 @@ def register(subparsers):
 
 def _settings(args, spec):
     def get(key):
-        return mission_setting(spec, f"configuration.optimization.{key}", getattr(args, key))
+        return mission_value(spec, f"configuration.optimization.{key}", getattr(args, key))
 
     objectives = list(get("objectives") or ())
     if not objectives:
