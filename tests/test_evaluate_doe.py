@@ -94,7 +94,7 @@ _CHILD = textwrap.dedent("""
     from surromiss.evaluate.toys import BRANIN_SPACE, SlowBranin
     root, log, n = sys.argv[1], sys.argv[2], int(sys.argv[3])
     with ProcessRunner(n_workers=2) as runner:
-        run_doe(SlowBranin(0.08, log), BRANIN_SPACE, plan="lhs", n=n, seed=5, runner=runner, store=root,
+        run_doe(SlowBranin(0.2, log), BRANIN_SPACE, plan="lhs", n=n, seed=5, runner=runner, store=root,
                 flush_every=1, progress=False)
 """)
 
@@ -107,7 +107,7 @@ def test_killed_doe_resumes_without_duplicate_or_missing(tmp_path, sig):
     env = dict(os.environ, PYTHONPATH=os.getcwd())
     child = subprocess.Popen([sys.executable, "-c", _CHILD, str(tmp_path), str(log_path), str(n)],
                              env=env, stderr=subprocess.PIPE, start_new_session=True)
-    doe = Doe(SlowBranin(0.08, str(log_path)), BRANIN_SPACE, plan="lhs", n=n, seed=5)
+    doe = Doe(SlowBranin(0.2, str(log_path)), BRANIN_SPACE, plan="lhs", n=n, seed=5)
     parts = tmp_path / "doe" / doe.id / "parts"
     deadline = time.monotonic() + 60
     while time.monotonic() < deadline:
@@ -117,6 +117,7 @@ def test_killed_doe_resumes_without_duplicate_or_missing(tmp_path, sig):
     else:
         child.kill()
         pytest.fail("the DOE child never wrote 8 parts")
+    # 40 samples of 0.2 s on 2 workers take 4 s: the kill lands mid-run even on a loaded machine
     os.killpg(child.pid, sig)  # the whole process group, as Ctrl-C or a kill would
     child.wait(timeout=30)
     assert child.returncode != 0
