@@ -23,7 +23,7 @@ test: $(STAMP)
 
 # the developer's lane: everything but the tests marked slow (README, "Tests")
 test-fast: $(STAMP)
-	$(BIN)/python -m pytest -q -m "not slow"
+	$(BIN)/python -m pytest -q -m "not slow" -n 2
 
 bench: $(STAMP)
 	for f in benchmarks/bench_*.py; do $(BIN)/python $$f || exit 1; done

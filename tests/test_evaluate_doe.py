@@ -99,6 +99,13 @@ _CHILD = textwrap.dedent("""
 """)
 
 
+def _default_sigint():
+    """The child's Ctrl-C as a user's shell gives it: Python raises KeyboardInterrupt only if SIGINT
+    is not ignored when it starts, and an ignored SIGINT is inherited across exec (a child that
+    inherited it ignored the signal and finished its DOE with exit status 0)."""
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
 @pytest.mark.slow
 @pytest.mark.parametrize("sig", [signal.SIGKILL, signal.SIGINT])
 def test_killed_doe_resumes_without_duplicate_or_missing(tmp_path, sig):
@@ -106,7 +113,8 @@ def test_killed_doe_resumes_without_duplicate_or_missing(tmp_path, sig):
     log_path = tmp_path / "evals.log"
     env = dict(os.environ, PYTHONPATH=os.getcwd())
     child = subprocess.Popen([sys.executable, "-c", _CHILD, str(tmp_path), str(log_path), str(n)],
-                             env=env, stderr=subprocess.PIPE, start_new_session=True)
+                             env=env, stderr=subprocess.PIPE, start_new_session=True,
+                             preexec_fn=_default_sigint)
     doe = Doe(SlowBranin(0.2, str(log_path)), BRANIN_SPACE, plan="lhs", n=n, seed=5)
     parts = tmp_path / "doe" / doe.id / "parts"
     deadline = time.monotonic() + 60
@@ -120,7 +128,7 @@ def test_killed_doe_resumes_without_duplicate_or_missing(tmp_path, sig):
     # 40 samples of 0.2 s on 2 workers take 4 s: the kill lands mid-run even on a loaded machine
     os.killpg(child.pid, sig)  # the whole process group, as Ctrl-C or a kill would
     child.wait(timeout=30)
-    assert child.returncode != 0
+    assert child.returncode != 0, child.stderr.read().decode()[-2000:]
     repo = Repository(tmp_path)
     partial = repo.sample_set(doe.id).frame()
     assert 8 <= len(partial) < n and partial["sample_id"].is_unique
