@@ -1,8 +1,7 @@
 """A stored, cross-validated model as the surrogates of a study (no refit).
 
-:class:`StoredSurrogates` has the interface of :class:`~surromiss.optimize.problems.SurrogateSet`
-(``spec``, ``f_model``, ``g_model``, ``fit``, ``predict``, ``search_values``) so that the
-studies' NSGA-II (:class:`~surromiss.optimize.problems.SurrogateProblem`) and their
+:class:`StoredSurrogates` is a :class:`~surromiss.optimize.problems.SurrogateSet` (its
+``predict`` and ``search_values``) whose models are read, not fitted, so that the studies' NSGA-II (:class:`~surromiss.optimize.problems.SurrogateProblem`) and their
 verification run on it, but its regression is the model read from the repository: ``fit`` only
 fits the feasibility classifier of flags and failed evaluations (which the stored model does not
 model), and the error band of the trust test is the stored model's cross-validated band
@@ -15,6 +14,7 @@ import numpy as np
 
 from surromiss.errors import ConfigError
 from surromiss.optimize.models import FeasibilityModel
+from surromiss.optimize.problems import SurrogateSet, archive_arrays
 
 __all__ = ["StoredSurrogates", "check_stored_model"]
 
@@ -96,8 +96,10 @@ class _StoredColumns:
         return self.stored.band(quantile)[self.cols] if self.band_columns else np.full(len(self.cols), np.inf)
 
 
-class StoredSurrogates:
+class StoredSurrogates(SurrogateSet):
     """The surrogates of a study taken from a stored model (see the module docstring).
+
+    Its ``predict`` and ``search_values`` are :class:`SurrogateSet`'s; only the models differ.
 
     Parameters
     ----------
@@ -111,7 +113,7 @@ class StoredSurrogates:
     """
 
     def __init__(self, stored, space, spec, classifier=None, random_state=None):
-        check_stored_model(stored, space, spec)
+        check_stored_model(stored, space, spec)  # the regressions are the stored model's, not fitted ones
         self.stored, self.spec = stored, spec
         self.f_model = _StoredColumns(stored, space, spec.objectives, lambda o, v: o.to_min(v), True)
         self.g_model = _StoredColumns(stored, space, spec.numeric_constraints, lambda c, v: c.to_g(v), False) \
@@ -121,29 +123,9 @@ class StoredSurrogates:
     def fit(self, U, archive):
         """Fit the feasibility classifier only (the stored regression is kept as it is); the archive's
         samples the model was cross-validated on get their out-of-fold predictions (:meth:`align`)."""
-        from surromiss.optimize.problems import archive_arrays
-
         F, _, _, ok = archive_arrays(self.spec, archive)
         good = ~archive.failed()
         self.f_model.align(archive.X[good], F[good])
         self.p_model.fit(U, ok)
         self.uses_classifier_ = self.p_model.constant_ is None
         return self
-
-    def predict(self, U, return_std=True):
-        """As :meth:`SurrogateSet.predict`."""
-        F, Fs = self.f_model.predict(U, return_std=True) if return_std else (self.f_model.predict(U), None)
-        Fs = np.zeros_like(F) if Fs is None else Fs
-        if self.g_model is not None:
-            G, Gs = self.g_model.predict(U, return_std=True)
-        else:
-            G, Gs = np.zeros((len(F), 0)), np.zeros((len(F), 0))
-        return {"F": F, "F_std": Fs, "G": G, "G_std": Gs, "p_feasible": self.p_model.predict_proba(U)}
-
-    def search_values(self, U, kappa=0.0, g_kappa=0.0):
-        """As :meth:`SurrogateSet.search_values`."""
-        F, F_sd = self.f_model.predict(U, return_std=True)
-        G, G_sd = self.g_model.predict(U, return_std=True) if self.g_model is not None else (
-            np.zeros((len(F), 0)), np.zeros((len(F), 0)))
-        pof = self.p_model.predict_proba(U) if getattr(self, "uses_classifier_", False) else None
-        return F - kappa * F_sd, G - g_kappa * G_sd, pof
