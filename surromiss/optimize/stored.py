@@ -1,8 +1,9 @@
 """A stored, cross-validated model as the surrogates of a study (no refit).
 
 :class:`StoredSurrogates` is a :class:`~surromiss.optimize.problems.SurrogateSet` (its
-``predict`` and ``search_values``) whose models are read, not fitted, so that the studies' NSGA-II (:class:`~surromiss.optimize.problems.SurrogateProblem`) and their
-verification run on it, but its regression is the model read from the repository: ``fit`` only
+``predict`` and ``search_values``) whose models are read, not fitted, so that the studies'
+NSGA-II (:class:`~surromiss.optimize.problems.SurrogateProblem`) and their verification run on
+it; its regression is the model read from the repository: ``fit`` only
 fits the feasibility classifier of flags and failed evaluations (which the stored model does not
 model), and the error band of the trust test is the stored model's cross-validated band
 (:meth:`surromiss.repository.models.StoredModel.band`).
