@@ -18,7 +18,7 @@ FAMILIES = "kriging,rbf,mars,svr,ffnn,rsm"
 
 def make_families(families, seed=0) -> dict:
     """``{family: unfitted surrogate}`` from ``"kriging,rbf"`` (or a list), seeded where a family takes one."""
-    from surromiss.surrogates import MODELS, make_model
+    from surromiss.surrogates import MODELS, make_model, seeded
 
     names = [v.strip() for v in families.split(",") if v.strip()] if isinstance(families, str) else list(families)
     if not names:
@@ -33,8 +33,7 @@ def make_families(families, seed=0) -> dict:
                 import torch  # noqa: F401
             except ImportError:
                 raise ConfigError("the ffnn surrogate needs torch: pip install 'surromiss[nn]'") from None
-        params = {"random_state": seed} if "random_state" in MODELS[key]().get_params() else {}
-        out[key] = make_model(key, **params)
+        out[key] = seeded(make_model(key), seed)
     return out
 
 
@@ -107,8 +106,8 @@ def fit_step(repo, sample_set_ref, families, *, cv, outputs=None, inputs=None, s
     sample_set_ref : str
         Sample-set id (or unique prefix).
     families : str or list of str
-        Comma-separated families (e.g. :data:`FAMILIES`, every one, as ``surromiss fit``; the
-        mission's ``configuration.surrogates.models``, as the demo).
+        Comma-separated families (e.g. :data:`FAMILIES`, every one; the mission's
+        ``configuration.surrogates.models``, as ``surromiss fit`` and the demo by default).
     cv : int or "loo"
         Folds (the mission's ``configuration.surrogates.cv``, or the user's).
     outputs, inputs : list of str, optional
