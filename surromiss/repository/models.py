@@ -122,7 +122,7 @@ def _space_of(repo, parents, input_names):
 
 
 def _cv_files(cv_result, family):
-    from surromiss.surrogates.persistence import npz_bytes
+    from surromiss.surrogates.persistence import json_bytes, npz_bytes
     from surromiss.surrogates.validation import METRICS
 
     r = cv_result
@@ -135,8 +135,7 @@ def _cv_files(cv_result, family):
                        for m in r.model_names},
            "best": r.best("nrmse"), "best_by": "nrmse", "residual_quantiles": quant}
     arrays = {"X": r.X, "Y": r.Y, **{f"pred/{m}": r.predictions[m] for m in r.model_names}}
-    text = json.dumps(doc, indent=1, sort_keys=True, allow_nan=True) + "\n"
-    return {"cv.json": text.encode(), "cv.npz": npz_bytes(arrays)}, doc
+    return {"cv.json": json_bytes(doc), "cv.npz": npz_bytes(arrays)}, doc
 
 
 def model_artifact(repo, model, *, cv_result=None, family=None, input_names=None, output_names=None,

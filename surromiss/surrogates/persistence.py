@@ -22,7 +22,7 @@ import numpy as np
 
 from surromiss.errors import ConfigError, StoreError
 
-__all__ = ["model_files", "model_from_files", "npz_bytes", "FORMAT", "MANIFEST", "ARRAYS"]
+__all__ = ["model_files", "model_from_files", "npz_bytes", "json_bytes", "FORMAT", "MANIFEST", "ARRAYS"]
 
 FORMAT = "surromiss-surrogate"
 FORMAT_VERSION = 2
@@ -106,7 +106,8 @@ def npz_bytes(arrays: dict) -> bytes:
     return buf.getvalue()
 
 
-def _json_bytes(obj) -> bytes:
+def json_bytes(obj) -> bytes:
+    """Deterministic JSON bytes of a manifest (sorted keys, NaN kept), ending in a newline."""
     return (json.dumps(obj, indent=1, sort_keys=True, allow_nan=True) + "\n").encode()
 
 
@@ -159,7 +160,7 @@ def model_files(model, prefix: str = "") -> dict:
     manifest = {"format": FORMAT, "format_version": FORMAT_VERSION, "class": name, "params": params,
                 "fitted": fitted, "arrays": sorted(k for k in arrays if "/" not in k), "array_trees": trees,
                 "submodels": subs}
-    files[prefix + MANIFEST] = _json_bytes(manifest)
+    files[prefix + MANIFEST] = json_bytes(manifest)
     files[prefix + ARRAYS] = npz_bytes(arrays)
     return files
 
