@@ -26,13 +26,10 @@ from surromiss.optimize.indicators import hypervolume
 from surromiss.optimize.prior import prior_evaluations
 from surromiss.optimize.problem import StudyProblem
 from surromiss.optimize.problems import SurrogateSet, archive_arrays
-from surromiss.optimize.spec import DesignSpace
 from surromiss.optimize.termination import Termination
 from surromiss.sampling import unit_sample
 
 log = logging.getLogger(__name__)
-
-_space = DesignSpace.coerce  # mapping.py imports it from here
 
 
 def _int(name, value, low, owner):

@@ -272,9 +272,9 @@ def common_feasible_space(function, space, cases, objectives, constraints=(), *,
         ``2**k`` over the feasible cases, ``common_feasible``, worst-case objectives) and, with
         ``n_verify``, ``verified`` (designs, per-case feasibility, true and predicted worst case).
     """
-    from surromiss.optimize.base import _space
+    from surromiss.design_space import DesignSpace
 
-    space = _space(space)
+    space = DesignSpace.coerce(space)
     spec = make_spec(objectives, constraints)
     cases = list(cases)
     if len(cases) < 1:
