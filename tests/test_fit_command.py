@@ -161,3 +161,12 @@ def test_fit_defaults_without_a_mission_are_the_declared_ones(sample_set, capsys
     out = json.loads(capsys.readouterr().out)
     assert set(out["metrics"]) == set(declared_default("configuration.surrogates.models"))
     assert out["cv"] == f"{declared_default('configuration.surrogates.cv')}-fold"
+
+
+def test_rows_with_missing_inputs_are_one_error_naming_the_table(tmp_path, capsys):
+    table = tmp_path / "t.csv"
+    pd.DataFrame({"a": [0, 1, np.nan, 3, 4, 5], "b": [1, 2, 3, 4, 5, 6], "y": [1, 4, 9, 16, 25, 36.0]}).to_csv(
+        table, index=False)
+    assert main(["fit", str(table), "--inputs", "a,b", "--outputs", "y", "--models", "rsm", "--cv", "2",
+                 "--no-save"]) == 2
+    assert f"{table}: 1 rows have missing inputs; remove them first" in capsys.readouterr().err

@@ -21,11 +21,9 @@ import json
 import logging
 from pathlib import Path
 
-import numpy as np
-
 from surromiss.commands._common import declared_default, default_help, print_json, print_table
 from surromiss.errors import ConfigError
-from surromiss.pipeline import FAMILIES, choose_columns, default_outputs, fit_models, make_families, store_models
+from surromiss.pipeline import FAMILIES, choose_columns, default_outputs, fit_frame, store_models
 
 __all__ = ["register", "run", "choose_columns", "default_outputs"]
 
@@ -145,24 +143,17 @@ def run(args):
     df, manifest, repo_root, set_id = _read_table(path, args.repo)
     args.models, args.cv = _mission_defaults(repo_root, set_id, args.models, args.cv)
     cv = _parse_cv(args.cv)
-    inputs, outputs, skipped = choose_columns(df, manifest, _split_names(args.inputs), _split_names(args.outputs),
-                                              min_finite=2 if cv == "loo" else cv)
     if not _split_names(args.models):
         raise ConfigError("--models is empty")
-    models = make_families(args.models, args.seed)
-    X = df[inputs].to_numpy(dtype=float)
-    Y = df[outputs].to_numpy(dtype=float)
-    if np.isnan(X).any():
-        bad = int(np.isnan(X).any(axis=1).sum())
-        raise ConfigError(f"{bad} rows have missing inputs; remove them first", path=path)
-    res, ok = fit_models(X, Y, models, cv=cv, seed=args.seed, input_names=inputs, output_names=outputs)
-    n_ok = int(ok.sum())
+    fit = fit_frame(df, manifest, args.models, cv=cv, inputs=_split_names(args.inputs),
+                    outputs=_split_names(args.outputs), seed=args.seed, path=path)
+    res, models, inputs, outputs, skipped = fit.cv, fit.models, fit.inputs, fit.outputs, fit.skipped
     summary = accuracy_summary(res)
-    summary.update(samples=str(path), sample_set=set_id, n_excluded_nan=int(len(Y) - n_ok), skipped_outputs=skipped)
+    summary.update(samples=str(path), sample_set=set_id, n_excluded_nan=fit.n_excluded, skipped_outputs=skipped)
     best = best_family(res)
     summary["best_family"] = best
     if not args.no_save:
-        summary.update(_store(args, res, models, X[ok], Y[ok], repo_root, set_id, path, manifest))
+        summary.update(_store(args, res, models, fit.X, fit.Y, repo_root, set_id, path, manifest))
     if args.json:
         print_json(summary)
         return 0

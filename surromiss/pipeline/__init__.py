@@ -17,11 +17,12 @@ Generic over missions: the mission's MDA is only reached through :func:`mission_
 from surromiss.pipeline.chain import ChainResult, ChainSettings, ConsoleProgress, run_chain, study_goals
 from surromiss.pipeline.columns import choose_columns, default_outputs
 from surromiss.pipeline.doe import DoeStep, mission_function, mission_value, run_doe_step
-from surromiss.pipeline.fit import FAMILIES, FitStep, fit_models, fit_step, make_families, store_models
+from surromiss.pipeline.fit import (FAMILIES, FitStep, FrameFit, fit_frame, fit_models, fit_step, make_families,
+                                    store_models)
 from surromiss.pipeline.study import (StudyStep, prior_samples, report_step, save_study_step, study_step,
                                       warm_start_surrogate)
 
 __all__ = ["ChainResult", "ChainSettings", "ConsoleProgress", "DoeStep", "FAMILIES", "FitStep", "StudyStep",
-           "choose_columns", "default_outputs", "fit_models", "fit_step", "make_families", "mission_function",
+           "choose_columns", "default_outputs", "FrameFit", "fit_frame", "fit_models", "fit_step", "make_families", "mission_function",
            "mission_value", "prior_samples", "report_step", "run_chain", "run_doe_step", "save_study_step",
            "store_models", "study_goals", "study_step", "warm_start_surrogate"]

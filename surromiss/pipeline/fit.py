@@ -10,7 +10,8 @@ import numpy as np
 from surromiss.errors import ConfigError, StoreError
 from surromiss.pipeline.columns import choose_columns
 
-__all__ = ["FAMILIES", "FitStep", "fit_models", "fit_step", "make_families", "store_models"]
+__all__ = ["FAMILIES", "FitStep", "FrameFit", "fit_frame", "fit_models", "fit_step", "make_families",
+           "store_models"]
 
 #: every surrogate family of the catalogue, in the order ``surromiss fit`` lists them
 FAMILIES = "kriging,rbf,mars,svr,ffnn,rsm"
@@ -124,17 +125,40 @@ def fit_step(repo, sample_set_ref, families, *, cv, outputs=None, inputs=None, s
     if store not in ("all", "best", "none"):
         raise ConfigError(f"store must be 'all', 'best' or 'none', got {store!r}")
     ss = _sample_set(repo, sample_set_ref)
-    df = ss.frame()
-    inputs, outputs, skipped = choose_columns(df, ss.manifest, inputs, outputs,
-                                              min_finite=2 if cv == "loo" else cv)
+    fit = fit_frame(ss.frame(), ss.manifest, families, cv=cv, inputs=inputs, outputs=outputs, seed=seed)
+    best = best_family(fit.cv)
+    ids = {} if store == "none" else store_models(
+        repo, fit.cv, fit.models, fit.X, fit.Y, parents=[ss.id], label=name or ss.manifest.get("name") or ss.id[:12],
+        only={best} if store == "best" else None)
+    return FitStep(ss.id, ids, best, fit.cv, fit.inputs, fit.outputs, fit.skipped, fit.n_excluded)
+
+
+@dataclass
+class FrameFit:
+    """What :func:`fit_frame` cross-validated: the CV run, the unfitted families, the rows used."""
+
+    cv: object = field(repr=False)
+    models: dict
+    X: np.ndarray = field(repr=False)
+    Y: np.ndarray = field(repr=False)
+    inputs: list
+    outputs: list
+    skipped: dict
+    n_excluded: int
+
+
+def fit_frame(df, manifest, families, *, cv, inputs=None, outputs=None, seed=0, path=None) -> FrameFit:
+    """Choose the columns of a sample table (:func:`choose_columns`) and cross-validate the families
+    on its rows with every output finite (:func:`fit_models`); nothing is stored. ``path``: the
+    table's file, named by the error about rows with missing inputs."""
+    inputs, outputs, skipped = choose_columns(df, manifest, inputs, outputs, min_finite=2 if cv == "loo" else cv)
     models = make_families(families, seed)
     X, Y = df[inputs].to_numpy(dtype=float), df[outputs].to_numpy(dtype=float)
+    if np.isnan(X).any():
+        raise ConfigError(f"{int(np.isnan(X).any(axis=1).sum())} rows have missing inputs; remove them first",
+                          path=path)
     res, ok = fit_models(X, Y, models, cv=cv, seed=seed, input_names=inputs, output_names=outputs)
-    best = best_family(res)
-    ids = {} if store == "none" else store_models(
-        repo, res, models, X[ok], Y[ok], parents=[ss.id], label=name or ss.manifest.get("name") or ss.id[:12],
-        only={best} if store == "best" else None)
-    return FitStep(ss.id, ids, best, res, inputs, outputs, skipped, int(len(Y) - ok.sum()))
+    return FrameFit(res, models, X[ok], Y[ok], inputs, outputs, skipped, int(len(Y) - ok.sum()))
 
 
 def _sample_set(repo, ref, label="sample set"):
