@@ -347,7 +347,7 @@ class WeightedEnsemble(Surrogate):
             w = res.ensemble_weights()
         self.weights_ = w
         self.cv_nrmse_ = np.array([res.scores[m]["nrmse"] for m in names])
-        self.estimators_ = [make_model(m).fit(Xs, Ys) for m in names]
+        self.estimators_ = [seeded(make_model(m), self.random_state).fit(Xs, Ys) for m in names]
 
     def _predict_scaled(self, Xs, return_std):
         out = np.zeros((Xs.shape[0], self.weights_.shape[1]))
