@@ -527,6 +527,37 @@ def test_an_unknown_output_is_refused_before_any_true_evaluation():
                      budget=12, n_init=10, vectorized=True, seed=0).run()
 
 
+@pytest.mark.parametrize("study_cls", [DynamicStudy, StaticStudy])
+@pytest.mark.parametrize("ref", [[1.1, float("nan")], [1.1, float("inf")], [1.1], [1.0, 2.0, 3.0], "1.1 10",
+                                 ["a", 1.0], {"f1": 1.1}])
+def test_a_bad_reference_point_is_refused_before_any_true_evaluation(study_cls, ref):
+    calls = []
+
+    def f(X):
+        calls.append(len(X))
+        return zdt1(X)
+
+    with pytest.raises(ConfigError, match=rf"The 'ref_point' parameter of {study_cls.__name__} must be 2 finite "
+                                          r"numbers \(one per objective, in its own units and sense\), got "):
+        study_cls(f, BOX, OBJ, budget=12, vectorized=True, seed=0, ref_point=ref).run()
+    assert calls == []
+
+
+def test_the_reference_point_is_the_runs_own():
+    study = DynamicStudy(zdt1, BOX, ["minimize f1", "maximize f2"], budget=14, n_init=10, vectorized=True, seed=0,
+                         **FAST)
+    study.run()
+    F = np.column_stack([study.archive_.values["f1"], -study.archive_.values["f2"]])[:10]  # minimised sign
+    own = F.max(axis=0) + 0.1 * np.ptp(F, axis=0)  # of the first verified front: the initial sample's
+    assert np.allclose(study.ref_point_, own, rtol=1e-12)
+    study.ref_point = [2.0, -20.0]  # the user's, in the objectives' own sense: f2 is maximised
+    study.run()
+    assert study.ref_point_.tolist() == [2.0, 20.0]
+    study.ref_point = None  # the next run's is its own again, not the last run's
+    study.run()
+    assert np.allclose(study.ref_point_, own, rtol=1e-12)
+
+
 @pytest.mark.parametrize("d,budget,expected", [(30, 100, 25), (10, 100, 22), (3, 100, 25), (6, 100, 25),
                                                (9, 100, 25), (30, 20, 10), (30, 400, 100), (30, 200, 50),
                                                (6, 8, 8), (3, 40, 10)])

@@ -107,6 +107,10 @@ class StudyBase:
                                       or self.seed < 0):
             raise ConfigError(f"The 'seed' parameter of {o} must be an int >= 0 or None, got {self.seed!r}.")
         self.seed_ = int(np.random.SeedSequence().entropy % 2 ** 31) if self.seed is None else int(self.seed)
+        self.__dict__.pop("ref_point_", None)  # a run's reference point is not the next run's
+        user_ref = self._user_ref_point(o)
+        if user_ref is not None:
+            self.ref_point_ = user_ref
         self.infill_ = self.infill
         self.infill_.setup(self)
         if self.initial is not None:  # prior evaluations replace the study's own first design
@@ -196,15 +200,26 @@ class StudyBase:
         self.record(0, len(self.archive_))
 
     # ---- history ------------------------------------------------------------------------------
+    def _user_ref_point(self, owner):
+        """The given ``ref_point`` in the minimised sign (None without one), checked before any evaluation."""
+        if self.ref_point is None:
+            return None
+        n = self.spec_.n_obj
+        want = (f"The 'ref_point' parameter of {owner} must be {n} finite number{'s' if n > 1 else ''} "
+                f"(one per objective, in its own units and sense)")
+        if isinstance(self.ref_point, (str, bytes)):
+            raise ConfigError(f"{want}, got {self.ref_point!r}.")
+        try:
+            ref = np.asarray(self.ref_point, dtype=float).reshape(-1)
+        except (TypeError, ValueError):
+            raise ConfigError(f"{want}, got {self.ref_point!r}.") from None
+        if ref.size != n or not np.isfinite(ref).all():
+            raise ConfigError(f"{want}, got {self.ref_point!r}.")
+        return np.array([o.to_min(r) for o, r in zip(self.spec_.objectives, ref)])
+
     def ref_point_min(self):
         """The hypervolume's reference point (minimised sign): the user's, else of the verified front."""
         if getattr(self, "ref_point_", None) is not None:
-            return self.ref_point_
-        if self.ref_point is not None:
-            ref = np.asarray(self.ref_point, dtype=float).reshape(-1)
-            if ref.size != self.spec_.n_obj:
-                raise ConfigError(f"'ref_point' needs {self.spec_.n_obj} values, got {ref.size}.")
-            self.ref_point_ = np.array([o.to_min(r) for o, r in zip(self.spec_.objectives, ref)])
             return self.ref_point_
         F, _, valid, _ = archive_arrays(self.spec_, self.archive_)
         if not valid.any():
