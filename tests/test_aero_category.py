@@ -123,6 +123,25 @@ def test_aedb_command(capsys):
                  "--json"]) == 0
     row = json.loads(capsys.readouterr().out)
     assert row["clamped"] is False and 1.2 < row["L/D"] < 1.8
-    assert main(["aedb", "query", "LB", "--fineness", "9", "--mach", "10", "--alpha", "30", "--json"]) == 0
+    assert main(["aedb", "query", "LB", "--fineness", "9", "--mach", "10", "--alpha", "30", "--json", "--clamp"]) == 0
     assert json.loads(capsys.readouterr().out)["clamped"] is True
+
+
+@pytest.mark.parametrize("argv,message", [
+    (["LB", "--fineness", "9", "--mach", "10", "--alpha", "30"],
+     "query: --fineness 9 is outside the LB table (from 1.8 to 5); --clamp takes its nearest edge"),
+    (["WRV", "--fineness", "5", "--aspect", "1.7", "--mach", "10", "--alpha", "100"],
+     "query: --alpha 100 deg is outside the WRV table (from 0 to 50 deg); --clamp takes its nearest edge"),
+    (["WRV", "--fineness", "5", "--aspect", "1.7", "--mach", "nan", "--alpha", "10", "--clamp"],
+     "query: --mach must be a finite number, got nan"),
+    (["WLB", "--fineness", "4", "--mach", "10", "--alpha", "30"],
+     "query WLB: --aspect (b/c) is needed; the table has b/c from 1 to 4"),
+])
+def test_aedb_query_refuses_what_the_table_does_not_hold(capsys, argv, message):
+    from surromiss.cli import main
+
+    assert main(["aedb", "query", *argv]) == 2
+    captured = capsys.readouterr()
+    assert message in captured.err and captured.out == ""
+    assert "Traceback" not in captured.err
     assert main(["aedb"]) == 2

@@ -16,10 +16,12 @@ def register(sub):
     q = s.add_parser("query", help="coefficients of a category geometry at one flight condition")
     q.add_argument("category", choices=["WRV", "WLB", "LB"])
     q.add_argument("--fineness", type=float, required=True, help="L_ref/Diam")
-    q.add_argument("--aspect", type=float, default=0.0, help="b/c (ignored for LB)")
+    q.add_argument("--aspect", type=float, default=None, help="b/c (needed for WRV and WLB, ignored for LB)")
     q.add_argument("--mach", type=float, required=True)
     q.add_argument("--alpha", type=float, required=True, help="angle of attack [deg]")
     q.add_argument("--deflection", type=float, default=0.0, help="flap deflection [deg]")
+    q.add_argument("--clamp", action="store_true",
+                   help="outside the table, take its nearest edge (the row says clamped) instead of an error")
     q.add_argument("--json", action="store_true", help="print JSON")
     p.set_defaults(func=run, aedb_command=None)
 
@@ -54,11 +56,43 @@ def run(args):
         return 0
     if args.aedb_command == "query":
         table = cat.load_category(args.category)
-        (cl, cd, cm), clamped = table.coefficients(args.fineness, args.aspect, args.mach, np.radians(args.alpha),
+        aspect = _query_aspect(args, table)
+        _check_query(args, table, aspect)
+        (cl, cd, cm), clamped = table.coefficients(args.fineness, aspect, args.mach, np.radians(args.alpha),
                                                    np.radians(args.deflection), return_clamped=True)
-        row = {"category": args.category, "fineness": args.fineness, "aspect": args.aspect, "mach": args.mach,
+        row = {"category": args.category, "fineness": args.fineness, "aspect": aspect, "mach": args.mach,
                "alpha_deg": args.alpha, "deflection_deg": args.deflection, "CL": float(cl), "CD": float(cd),
                "Cm": float(cm), "L/D": float(cl / cd), "clamped": bool(clamped)}
         print_json(row) if args.json else print_table([row], list(row))
         return 0
     raise ConfigError("surromiss aedb: expected an action: build, info or query")
+
+
+def _query_aspect(args, table):
+    """The b/c of a query: the given one (WRV, WLB), the table's only one (LB)."""
+    from surromiss.errors import ConfigError
+
+    if len(table.aspect) == 1:
+        return float(table.aspect[0])
+    if args.aspect is None:
+        raise ConfigError(f"query {args.category}: --aspect (b/c) is needed; the table has "
+                          f"b/c from {table.aspect[0]:g} to {table.aspect[-1]:g}")
+    return args.aspect
+
+
+def _check_query(args, table, aspect):
+    """Refuse a non-finite value, and one outside the table unless ``--clamp`` (no silent extrapolation)."""
+    import numpy as np
+
+    from surromiss.errors import ConfigError
+
+    checks = (("--fineness", args.fineness, table.fineness, 1.0, ""), ("--aspect", aspect, table.aspect, 1.0, ""),
+              ("--mach", args.mach, table.mach, 1.0, ""), ("--alpha", args.alpha, table.alpha, 180 / np.pi, " deg"),
+              ("--deflection", args.deflection, table.deflection, 180 / np.pi, " deg"))
+    for flag, value, axis, to_user, unit in checks:
+        lo, hi = float(np.min(axis)) * to_user, float(np.max(axis)) * to_user
+        if not np.isfinite(value):
+            raise ConfigError(f"query: {flag} must be a finite number, got {value!r}")
+        if not args.clamp and not lo - 1e-9 * max(1.0, abs(lo)) <= value <= hi + 1e-9 * max(1.0, abs(hi)):
+            raise ConfigError(f"query: {flag} {value:g}{unit} is outside the {args.category} table "
+                              f"(from {lo:g} to {hi:g}{unit}); --clamp takes its nearest edge")
