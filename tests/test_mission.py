@@ -78,6 +78,19 @@ BAD = [
     (('category = "WRV"', 'category = "WRX"'), "system.vehicle.category", "did you mean 'WRV'"),
     (('[mission.entry]', '[mission.entri]'), "mission.entri", "did you mean 'entry'"),
     (('velocity = "7.5 km/s"', 'velocity = { variant = ["7.5 km/s", "7 km"] }'), "mission.entry.velocity.variant[1]", "expected a velocity"),
+    (('latitude = "0 deg"', 'latitude = "100 deg"'), "mission.entry.latitude",
+     "must lie in [-90 deg, 90 deg] (entry latitude), got '100 deg'"),
+    (('latitude = "0 deg"', 'latitude = { lower = "-10 deg", upper = "95 deg", value = "0 deg" }'),
+     "mission.entry.latitude.upper", "must lie in [-90 deg, 90 deg]"),
+    (('latitude = "0 deg"', 'latitude = { distribution = "normal", mean = "0 deg", sigma = "50 deg" }'),
+     "mission.entry.latitude", "the distribution reaches lower values outside [-90 deg, 90 deg] (entry latitude); bound it"),
+    (('max_bank = "90 deg"', 'max_bank = "190 deg"'), "mission.constraints.max_bank", "must lie in [0 deg, 180 deg]"),
+    (('min_bank = "1 deg"', 'min_bank = "95 deg"'), "mission.constraints.min_bank",
+     "min_bank must stay below max_bank (mission.constraints.max_bank), but it reaches 95 deg where max_bank can be 90 deg"),
+    (('min_bank = "1 deg"', 'min_bank = { lower = "0 deg", upper = "90 deg", value = "1 deg" }'),
+     "mission.constraints.min_bank", "but it reaches 90 deg where max_bank can be 90 deg"),
+    (('deflection_min = "-20 deg"', 'deflection_min = "40 deg"'), "system.aerodynamics.deflection_min",
+     "deflection_min must stay below deflection_max (system.aerodynamics.deflection_max), but it reaches 40 deg"),
 ]
 
 

@@ -37,6 +37,8 @@ class Field:
         Quantities must be > 0 (masses, lengths, radii).
     nonnegative : bool
         Quantities must be >= 0.
+    limits : tuple
+        ``(lower, upper)``, SI: quantities must lie in this closed interval (latitudes, bank angles).
     choices : tuple
         Allowed values for ``str`` fields.
     kinds : tuple
@@ -61,13 +63,23 @@ class Field:
     doc: str = ""
     items: str = ""
     settings: Any = field(default=None, compare=False, repr=False)
+    limits: tuple = ()
 
 
 def Q(dimension="dimensionless", doc="", *, required=False, default=None, positive=False,
-      nonnegative=False, optimizable=True):
+      nonnegative=False, optimizable=True, limits=()):
     """A quantity field (the common case)."""
     kinds = KINDS if optimizable else ("invariant", "variant")
-    return Field("quantity", dimension, required, default, positive, nonnegative, (), kinds, doc)
+    return Field("quantity", dimension, required, default, positive, nonnegative, (), kinds, doc, limits=tuple(limits))
+
+
+#: a latitude's interval, and a bank-angle magnitude's (rad)
+LATITUDE = (-1.5707963267948966, 1.5707963267948966)
+BANK = (0.0, 3.141592653589793)
+
+#: pairs of quantities whose first must stay below the second over every value a mission gives them
+ORDERED = (("mission.constraints.min_bank", "mission.constraints.max_bank"),
+           ("system.aerodynamics.deflection_min", "system.aerodynamics.deflection_max"))
 
 
 def S(choices=(), doc="", *, required=False, default=None):
@@ -132,7 +144,7 @@ MISSION = {
         "altitude": Q("length", "entry-interface altitude", required=True, positive=True),
         "velocity": Q("velocity", "Earth-relative entry velocity", required=True, positive=True),
         "flight_path_angle": Q("angle", "entry flight-path angle (computed by EC when absent)"),
-        "latitude": Q("angle", "entry latitude", default=0.0),
+        "latitude": Q("angle", "entry latitude", default=0.0, limits=LATITUDE),
         "longitude": Q("angle", "entry longitude", default=0.0),
         "heading": Q("angle", "entry heading from north (45 deg: the paper's HORUS-2B corridor and footprint "
                      "analyses, Fig. 10; Table 11's crossrange case sets 90 deg)", default=0.7853981633974483),
@@ -147,8 +159,9 @@ MISSION = {
         "max_heat_flux": Q("heat_flux", "maximum stagnation-point heat flux", required=True, positive=True),
         "max_load_factor": Q("dimensionless", "maximum load factor (g)", required=True, positive=True),
         "min_bank": Q("angle", "minimum bank-angle magnitude (1 deg: the paper's Table 11 and the HORUS-2B "
-                      "example)", default=0.017453292519943295, nonnegative=True),
-        "max_bank": Q("angle", "maximum bank-angle magnitude", default=1.5707963267948966, positive=True),
+                      "example)", default=0.017453292519943295, nonnegative=True, limits=BANK),
+        "max_bank": Q("angle", "maximum bank-angle magnitude", default=1.5707963267948966, positive=True,
+                      limits=BANK),
         "max_bank_rate": Q("angular_rate", "maximum bank rate", default=0.08726646259971647, positive=True),
     },
     "environment": {
@@ -160,7 +173,7 @@ MISSION = {
         "surface_density": Q("density", "surface density of the exponential atmosphere", default=1.225, positive=True),
     },
     "target": {
-        "latitude": Q("angle", "target latitude"),
+        "latitude": Q("angle", "target latitude", limits=LATITUDE),
         "longitude": Q("angle", "target longitude"),
         "semi_major": Q("length", "semi-major axis of the target uncertainty ellipse", default=0.0, nonnegative=True),
         "semi_minor": Q("length", "semi-minor axis of the target uncertainty ellipse", default=0.0, nonnegative=True),

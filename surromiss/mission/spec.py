@@ -13,8 +13,8 @@ from typing import Any, Mapping
 
 from surromiss.design_space import DesignSpace
 from surromiss.errors import ConfigError
-from surromiss.mission.schema import Field, check_sections, schema
-from surromiss.mission.units import DISPLAY_UNITS, parse_quantity, parse_unit, to_display
+from surromiss.mission.schema import ORDERED, Field, check_sections, schema
+from surromiss.mission.units import DISPLAY_UNITS, format_quantity, parse_quantity, parse_unit, to_display
 
 _KIND_KEYS = {"variant", "lower", "upper", "value", "distribution", "mean", "sigma", "median"}
 
@@ -257,8 +257,34 @@ def parse_mission(raw: Mapping, path: Path | None = None) -> MissionSpec:
     _walk(raw, schema(raw), "", params)
     spec = MissionSpec(params, Path(path) if path else None, dict(raw))
     _check_cases(spec)
+    _check_ordered(spec)
     check_sections(spec)
     return spec
+
+
+def _span(spec: MissionSpec, path: str):
+    """``(smallest, largest)`` SI value the mission gives ``path`` (None when it has none)."""
+    p = spec.parameters.get(path)
+    if p is None or (p.kind != "variant" and p.value is None):
+        return None
+    if p.kind == "variant":
+        return float(min(p.values)), float(max(p.values))
+    if p.kind in ("optimization", "uncertain"):
+        return float(p.lower), float(p.upper)
+    return float(p.value), float(p.value)
+
+
+def _check_ordered(spec: MissionSpec) -> None:
+    """Each :data:`~surromiss.mission.schema.ORDERED` pair: the first below the second at every value given."""
+    for low, high in ORDERED:
+        a, b = _span(spec, low), _span(spec, high)
+        if a is None or b is None or a[1] < b[0]:
+            continue
+        dim = spec.parameters[low].field.dimension
+        lo_name, hi_name = low.rsplit(".", 1)[1], high.rsplit(".", 1)[1]
+        raise ConfigError(f"{lo_name} must stay below {hi_name} ({high}), but it reaches "
+                          f"{format_quantity(a[1], dim)} where {hi_name} can be {format_quantity(b[0], dim)}",
+                          key=low)
 
 
 def _walk(node, tree, prefix, out):
@@ -315,7 +341,14 @@ def _parse_scalar(value, fld: Field, key):
             raise ConfigError(f"must be positive ({fld.doc}), got {value!r}", key=key)
         if fld.nonnegative and not v >= 0:
             raise ConfigError(f"must not be negative ({fld.doc}), got {value!r}", key=key)
+        if fld.limits and not fld.limits[0] <= v <= fld.limits[1]:
+            raise ConfigError(f"must lie in {_interval(fld)} ({fld.doc}), got {value!r}", key=key)
     return v
+
+
+def _interval(fld: Field) -> str:
+    lo, hi = (format_quantity(b, fld.dimension) for b in fld.limits)
+    return f"[{lo}, {hi}]"
 
 
 def _parse_leaf(value, fld: Field, key) -> Parameter:
@@ -389,6 +422,9 @@ def _parse_uncertain(value, fld: Field, key) -> Parameter:
             raise ConfigError(f"the distribution reaches {text} values that are not allowed ({fld.doc} must be "
                               f"{'positive' if fld.positive else 'non-negative'}); bound it (truncnorm, uniform)",
                               key=key)
+        if fld.limits and not fld.limits[0] <= bound <= fld.limits[1]:
+            raise ConfigError(f"the distribution reaches {text} values outside {_interval(fld)} ({fld.doc}); "
+                              f"bound it (truncnorm, uniform)", key=key)
     return Parameter(key, "uncertain", fld, value=float(dist.nominal), lower=lo, upper=hi, distribution=dist)
 
 
