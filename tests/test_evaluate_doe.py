@@ -26,6 +26,13 @@ def _data(frame):
     return frame.drop(columns=RUN_COLUMNS).reset_index(drop=True)
 
 
+def test_a_runner_with_a_bad_timeout_is_refused_before_the_sample_set_is_created(tmp_path):
+    with pytest.raises(ConfigError, match="'timeout' parameter of SerialRunner must be a finite number > 0"):
+        run_doe(branin, BRANIN_SPACE, plan="lhs", n=4, seed=0, runner=SerialRunner(timeout=float("nan")),
+                store=tmp_path / "r")
+    assert Repository(tmp_path / "r").items("sample_set") == []
+
+
 def test_serial_doe_values_match_the_function(tmp_path):
     rep = run_doe(branin, BRANIN_SPACE, plan="lhs", n=30, seed=1, runner=SerialRunner(), store=tmp_path)
     df = rep.frame

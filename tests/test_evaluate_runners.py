@@ -86,6 +86,19 @@ def test_runner_parameter_validation():
         DaskRunner(n_workers=0)(square, [1])
 
 
+@pytest.mark.parametrize("timeout", [float("nan"), float("inf"), 0, -1.0, True, "5"])
+def test_a_timeout_that_is_not_a_finite_positive_number_is_refused_before_any_evaluation(timeout):
+    expected = (r"The 'timeout' parameter of {} must be a finite number > 0 \(seconds\) or None \(no limit\), "
+                r"got ")
+    for runner in (SerialRunner(timeout=timeout), ProcessRunner(n_workers=1, timeout=timeout),
+                   DaskRunner(n_workers=1, timeout=timeout)):
+        with pytest.raises(ConfigError, match=expected.format(type(runner).__name__)):
+            runner.check()
+    for workers, scheduler in ((1, None), (2, None), (None, "tcp://127.0.0.1:1")):
+        with pytest.raises(ConfigError, match="'timeout' parameter of"):
+            make_runner(workers=workers, scheduler=scheduler, timeout=timeout)
+
+
 def test_make_runner_choices():
     assert isinstance(make_runner(workers=1), SerialRunner)
     assert isinstance(make_runner(workers=3), ProcessRunner)

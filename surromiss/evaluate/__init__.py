@@ -18,15 +18,19 @@ def make_runner(workers=None, scheduler=None, timeout=None):
 
     ``scheduler`` (an address, or ``"local"`` for a local Dask cluster) selects
     :class:`DaskRunner`; ``workers == 1`` gives :class:`SerialRunner`; otherwise a
-    :class:`ProcessRunner` with ``workers`` processes (None: one per core).
+    :class:`ProcessRunner` with ``workers`` processes (None: one per core). Its settings are
+    checked here (:meth:`Runner.check`), before anything is stored or evaluated.
     """
     if scheduler is not None:
         address = None if scheduler == "local" else check_scheduler_address(
             scheduler, "--scheduler (the Dask scheduler)")
-        return DaskRunner(address=address, n_workers=workers or 2, timeout=timeout)
-    if workers == 1:
-        return SerialRunner(timeout=timeout)
-    return ProcessRunner(n_workers=workers, timeout=timeout)
+        runner = DaskRunner(address=address, n_workers=workers or 2, timeout=timeout)
+    elif workers == 1:
+        runner = SerialRunner(timeout=timeout)
+    else:
+        runner = ProcessRunner(n_workers=workers, timeout=timeout)
+    runner.check()
+    return runner
 
 
 def __getattr__(name):  # run_doe imports the repository: load it on first use

@@ -14,9 +14,9 @@ __all__ = ["Runner", "check_timeout"]
 def check_timeout(timeout, owner):
     if timeout is None:
         return None
-    if isinstance(timeout, bool) or not isinstance(timeout, Real) or not timeout > 0:
-        raise ConfigError(f"The 'timeout' parameter of {owner} must be a number > 0 (seconds) "
-                          f"or None, got {timeout!r}.")
+    if isinstance(timeout, bool) or not isinstance(timeout, Real) or not 0 < timeout < float("inf"):
+        raise ConfigError(f"The 'timeout' parameter of {owner} must be a finite number > 0 (seconds) "
+                          f"or None (no limit), got {timeout!r}.")
     return float(timeout)
 
 
@@ -31,6 +31,10 @@ class Runner:
     def imap(self, f: Callable, items: Iterable) -> Iterator[Result]:
         """Yield one :class:`Result` per item as it completes (any order; see ``.index``)."""
         raise NotImplementedError
+
+    def check(self) -> None:
+        """Raise a ConfigError if a setting is invalid (before any evaluation: :meth:`imap` checks lazily)."""
+        check_timeout(getattr(self, "timeout", None), type(self).__name__)
 
     def __call__(self, f: Callable, items: Iterable) -> list[Result]:
         """Evaluate ``f`` on every item; results in the order of ``items``."""

@@ -103,6 +103,9 @@ class DaskRunner(Runner):
                               f"got {n!r}.")
         return check_timeout(self.timeout, "DaskRunner")
 
+    def check(self):
+        self._validate()
+
     @property
     def client(self):
         """The ``distributed.Client`` (connects, or starts the local cluster, on first use)."""

@@ -261,6 +261,9 @@ def _run(doe: Doe, runner, store, retry_failed, progress, flush_every, flush_int
         from surromiss.evaluate.process import ProcessRunner
 
         runner = ProcessRunner()
+    check = getattr(runner, "check", None)  # a plain callable runner has no settings to check
+    if check is not None:
+        check()  # before the sample set is created or claimed
     t_start = time.perf_counter()
     started = utc_now()
     definition = doe.definition()

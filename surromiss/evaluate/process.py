@@ -208,6 +208,9 @@ class ProcessRunner(Runner):
     def close(self):
         _shutdown(self._workers)
 
+    def check(self):
+        self._validate()
+
     def describe(self):
         return {"runner": "ProcessRunner", "n_workers": self.n_workers,
                 "timeout": self.timeout}
