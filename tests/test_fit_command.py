@@ -196,3 +196,33 @@ def test_fit_an_input_as_output_is_refused(tmp_path, capsys, inputs, outputs):
                  "--cv", "2", "--no-save"]) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "both an input and an output" in err and "'y'" in err
+
+
+@pytest.mark.parametrize("argv,message", [
+    (["--inputs", "a,a", "--outputs", "y"], "column(s) 'a' given twice in the inputs; expected each column once"),
+    (["--inputs", "a,b", "--outputs", "y,y"], "column(s) 'y' given twice in the outputs; expected each column once"),
+])
+def test_fit_a_column_given_twice_is_refused(tmp_path, capsys, argv, message):
+    assert main(["fit", str(_small_table(tmp_path)), *argv, "--models", "rsm", "--cv", "2", "--no-save"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and message in err
+
+
+def test_fit_more_folds_than_samples_is_refused_naming_the_range(tmp_path, capsys):
+    table = _small_table(tmp_path)
+    n = len(pd.read_csv(table))
+    assert main(["fit", str(table), "--inputs", "a,b", "--outputs", "y", "--models", "rsm", "--cv", str(n + 1),
+                 "--no-save"]) == 2
+    err = capsys.readouterr().err
+    assert f"--cv {n + 1} needs at least {n + 1} samples, the table has {n}; expected --cv from 2 to {n}, or 'loo'" \
+        in err and err.count("\n") == 1
+
+
+def test_fit_takes_a_sample_set_id_of_the_repository_it_runs_in(sample_set, monkeypatch, capsys):
+    root, set_id, _ = sample_set
+    monkeypatch.chdir(root)
+    assert main(["fit", set_id[:8], "--models", "rsm", "--cv", "3", "--no-save", "--json"]) == 0
+    assert json.loads(capsys.readouterr().out)["sample_set"] == set_id
+    monkeypatch.chdir(root.parent)  # no repository here
+    assert main(["fit", set_id[:8], "--models", "rsm", "--no-save"]) == 2
+    assert "no such file (nor a sample set of a repository here: give --repo)" in capsys.readouterr().err

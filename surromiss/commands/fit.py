@@ -69,19 +69,23 @@ def _read_table(path: Path, repo_arg):
 
     from surromiss.repository.samples import SampleSet
 
-    if not path.exists() and repo_arg and "/" not in str(path):
+    if not path.exists() and "/" not in str(path):
         from surromiss.repository import Repository
+        from surromiss.repository.store import default_root
 
-        with Repository(repo_arg) as repo:
-            ss = repo.sample_set(str(path))
-        return ss.frame(), ss.manifest, Path(repo_arg), ss.id
+        root = Path(repo_arg) if repo_arg else default_root()
+        if repo_arg or (root / "catalog.sqlite").is_file():  # an id of --repo, else of the default repository
+            with Repository(root) as repo:
+                ss = repo.sample_set(str(path))
+            return ss.frame(), ss.manifest, root, ss.id
     if path.is_dir():
         if (path / "samples.parquet").is_file() or (path / "parts").is_dir():
             ss = SampleSet.open(path)
             return ss.frame(), ss.manifest, _repository_of(path), ss.id
         raise ConfigError("is a folder but not a sample set (no samples.parquet)", path=path)
     if not path.is_file():
-        raise ConfigError("no such file" + (" (nor a sample-set id of --repo)" if repo_arg else ""), path=path)
+        raise ConfigError("no such file" + (" (nor a sample-set id of --repo)" if repo_arg else
+                                            " (nor a sample set of a repository here: give --repo)"), path=path)
     suffix = path.suffix.lower()
     if suffix not in (".parquet", ".pq", ".csv", ".txt"):
         raise ConfigError(f"unknown table format {suffix!r}; expected .csv or .parquet", path=path)
@@ -154,6 +158,9 @@ def run(args):
     df, manifest, repo_root, set_id = _read_table(path, args.repo)
     args.models, args.cv = _mission_defaults(repo_root, set_id, args.models, args.cv)
     cv = _parse_cv(args.cv)
+    if isinstance(cv, int) and cv > len(df):
+        raise ConfigError(f"--cv {cv} needs at least {cv} samples, the table has {len(df)}; "
+                          f"expected --cv from 2 to {len(df)}, or 'loo'")
     if not _split_names(args.models):
         raise ConfigError("--models is empty")
     if args.workers < 1:

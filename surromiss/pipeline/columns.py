@@ -83,6 +83,11 @@ def choose_columns(df, manifest=None, inputs=None, outputs=None, min_finite=4):
             inputs, outputs = cols[:-1], cols[-1:]
     elif inputs is None:
         inputs = [c for c in cols if c not in outputs]
+    for what, names in (("inputs", inputs), ("outputs", outputs or [])):
+        twice = sorted({str(c) for c in names if list(names).count(c) > 1})
+        if twice:
+            raise ConfigError(f"column(s) {', '.join(map(repr, twice))} given twice in the {what}; "
+                              f"expected each column once")
     missing = [c for c in list(inputs) + list(outputs or []) if c not in df.columns]
     if missing:
         raise ConfigError(f"unknown column(s) {', '.join(map(str, missing))}; the table has "
