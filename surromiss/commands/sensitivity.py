@@ -102,6 +102,8 @@ def run(args) -> int:
             setattr(args, option, declared_default(f"configuration.uq.{key}") if value is None else value)
     if args.n < 2:
         raise ConfigError(f"--n must be >= 2, got {args.n}")
+    if isinstance(args.seed, bool) or not isinstance(args.seed, int) or args.seed < 0:
+        raise ConfigError(f"--seed must be an int >= 0, got {args.seed!r}")
     if args.trajectories < 0 or args.trajectories == 1:
         raise ConfigError(f"--trajectories must be 0 or >= 2, got {args.trajectories}")
     if not 0 < args.confidence < 1:
