@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 from scipy.stats import norm
 
+from surromiss.errors import ConfigError
 from surromiss.uq import Distribution
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -93,3 +94,32 @@ def test_uq_command_on_a_tiny_horus_study(tmp_path, capsys):
     assert direct["method"] == "direct" and direct["timings"]["true_mda_runs_evaluated_now"] == 0
     assert direct["probability"]["success"] == out["check"]["probability"]["success"]["true"]
     assert direct["sobol"] is None and direct["dispersed_footprint"]["n_runs"] == direct["n"]
+
+
+def test_uq_more_true_mda_runs_than_monte_carlo_points_is_refused_before_anything_is_stored(tmp_path, capsys):
+    # it was an IndexError after the joint DOE had run
+    from surromiss.cli import main
+    from surromiss.uq.mission import check_true_mda
+
+    assert main(["uq", str(ROOT / "examples" / "horus2b_uncertain.toml"), "--n", "6", "--true-mda", "8",
+                 "--repo", str(tmp_path / "repo")]) == 2
+    err = capsys.readouterr().err
+    assert "true_mda (8) must lie from 0 to n (6): the true MDA runs on the first true_mda of the n Monte Carlo " \
+           "points (--true-mda, --n)" in err and err.count("\n") == 1
+    assert not (tmp_path / "repo").exists()
+    check_true_mda(6, 6)
+    with pytest.raises(ConfigError, match=r"true_mda \(-1\) must lie from 0 to n \(6\)"):
+        check_true_mda(-1, 6)
+
+
+@pytest.mark.slow
+def test_uq_the_declared_true_mda_default_shrinks_to_a_smaller_monte_carlo(tmp_path, capsys):
+    from surromiss.cli import main
+
+    text = (ROOT / "examples" / "horus2b_uncertain.toml").read_text()
+    mission = tmp_path / "m.toml"
+    mission.write_text("\n".join(line for line in text.splitlines() if not line.startswith("true_mda")))
+    assert main(["uq", str(mission), "--n", "6", "--n-doe", "6", "--sobol-n", "8", "--workers", "1",
+                 "--repo", str(tmp_path / "repo"), "--json", "--no-progress"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["check"]["n_true"] + out["check"]["n_failed"] == 6 == out["probability"]["success"]["n"]

@@ -52,13 +52,18 @@ def run(args) -> int:
     import surromiss
     from surromiss.evaluate import make_runner
     from surromiss.repository import Repository
-    from surromiss.uq.mission import run_uq, run_uq_direct
+    from surromiss.uq.mission import check_true_mda, run_uq, run_uq_direct
 
     spec = surromiss.load_mission(args.file)
     get = lambda key: mission_value(spec, f"configuration.uq.{key}", getattr(args, key, None))  # noqa: E731
     n, true_mda, n_doe = _count("--n", int(get("n")), 2), _count("--true-mda", int(get("true_mda")), 0), \
         _count("--n-doe", int(get("n_doe")), 4)
     sobol_n = _count("--sobol-n", int(get("sobol_n")), 2)
+    declared = spec.parameters.get("configuration.uq.true_mda")
+    if not args.direct and true_mda > n and args.true_mda is None and not getattr(declared, "given", True):
+        true_mda = n  # the declared default, on a Monte Carlo smaller than it: every point through the true MDA
+    if not args.direct:
+        check_true_mda(true_mda, n)  # before the repository is opened
     if args.workers is not None and args.workers < 1:
         raise ConfigError(f"--workers must be >= 1, got {args.workers}")
     repo = Repository(args.repo)

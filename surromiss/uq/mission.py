@@ -302,6 +302,13 @@ def run_uq_direct(spec, repo, *, n, seed, confidence, interval, design=None, run
     return out
 
 
+def check_true_mda(true_mda, n):
+    """Raise a ConfigError unless ``0 <= true_mda <= n`` (the true MDA runs on the first ``true_mda`` points)."""
+    if not 0 <= int(true_mda) <= int(n):
+        raise ConfigError(f"true_mda ({true_mda}) must lie from 0 to n ({n}): the true MDA runs on the first "
+                          f"true_mda of the n Monte Carlo points (--true-mda, --n)")
+
+
 def run_uq(spec, repo, *, n, true_mda, n_doe, seed, confidence, interval, sobol_n, sensitivity_outputs,
            design=None, runner=None, progress=None, morris=True) -> dict:
     """The UQ study of ``spec`` at ``design`` (default: the nominal design); see the module doc.
@@ -332,6 +339,7 @@ def run_uq(spec, repo, *, n, true_mda, n_doe, seed, confidence, interval, sobol_
     from surromiss.evaluate import run_doe
     from surromiss.mda import MissionFunction
 
+    check_true_mda(true_mda, n)
     t0 = time.process_time()
     x0, x0_design, target, centre, radius, nominal, nominal_footprint, version = _setup(spec, design, repo)
     has_target = target is not None
