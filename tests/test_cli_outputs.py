@@ -76,3 +76,18 @@ def test_out_folder_that_is_a_file(horus_path, tmp_path, capsys, command):
     args = ["optimize", str(horus_path)] if command == "optimize" else ["demo", "--quick", "--quiet"]
     assert main(args + ["--out", str(tmp_path / "afile")]) == 2
     _one_line(capsys, "--out", "is a file; expected a folder")
+
+
+def test_trajopt_export_folder_is_checked_before_the_solve(capsys, horus_path, tmp_path, monkeypatch):
+    import surromiss.commands.trajopt as command
+
+    def solve(*args, **kwargs):
+        raise AssertionError("the trajectory was optimised before --export was checked")
+
+    monkeypatch.setattr(command, "solve_mission", solve)
+    assert main(["trajopt", str(horus_path), "--export", UNWRITABLE]) == 2
+    _one_line(capsys, f"--export {UNWRITABLE}: cannot create the folder")
+    a_file = tmp_path / "f.txt"
+    a_file.write_text("x")
+    assert main(["trajopt", str(horus_path), "--export", str(a_file)]) == 2
+    _one_line(capsys, f"--export {a_file}: is a file; expected a folder")

@@ -60,10 +60,23 @@ HORUS = os.path.join(HERE, "..", "examples", "horus2b.toml")
     (["--from-doe", "abcd"], "--from-doe needs --repo"),
     (["--ref-point", "1.0"], "--ref-point needs one value per objective (2), got 1"),
 ])
-def test_bad_study_start_exits_2_with_one_line(capsys, extra, match):
+def test_bad_study_start_exits_2_with_one_line(capsys, extra, match, tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)  # no repository here
     rc = main(["optimize", HORUS, "--budget", "4"] + extra)
     err = capsys.readouterr().err.strip().splitlines()
     assert rc == 2 and len(err) == 1 and match in err[0]
+
+
+@pytest.mark.parametrize("flag", ["--from-doe", "--from-model"])
+def test_a_stored_start_is_looked_up_in_the_repository_the_command_runs_in(capsys, tmp_path, monkeypatch, flag):
+    from surromiss.repository import Repository
+
+    with Repository(tmp_path) as repo:
+        repo.save_mission({"a": {"kind": "optimization", "lower": 0.0, "upper": 1.0}}, name="m")
+    monkeypatch.chdir(tmp_path)
+    rc = main(["optimize", HORUS, "--budget", "4", flag, "zzzz"])
+    err = capsys.readouterr().err.strip().splitlines()
+    assert rc == 2 and len(err) == 1 and f"{flag} zzzz: no item with id 'zzzz'" in err[0]
 
 
 def test_unknown_sample_set_exits_2(capsys, tmp_path):

@@ -80,6 +80,10 @@ def run(args):
 
     if args.n_intervals is not None and args.n_intervals < 2:
         raise ConfigError(f"--n-intervals must be an int >= 2, got {args.n_intervals}")
+    if args.export:
+        from surromiss.commands._common import output_dir
+
+        output_dir(args.export, "--export")  # before the solve: a result that cannot be written is lost
     out = solve_mission(args.file, args.n_intervals, args.solver)
     s = summary(out)
     if args.export:
