@@ -406,7 +406,8 @@ def test_a_custom_storage_receives_the_result(tmp_path):
     (dict(storage=StudyStorage(), output_dir="x", budget=20), "got 'storage' and also output_dir"),
     (dict(batch_sise=3), "unknown keyword.*batch_sise.*batch_size"),
     (dict(n_verify=3), "unknown keyword.*n_verify"),
-    (dict(g_kappa=-1.0, budget=20), "'g_kappa' parameter of Infill must be a float >= 0"),
+    (dict(g_kappa=-1.0, budget=20), "'g_kappa' parameter of Infill must be a finite float >= 0"),
+    (dict(kappa=float("inf"), budget=20), "'kappa' parameter of Infill must be a finite float >= 0, got inf"),
     (dict(seed=-1, budget=20), "'seed' parameter of DynamicStudy must be an int >= 0"),
     (dict(pop_size=2, budget=20), "'pop_size' parameter of Infill must be an int >= 4"),
     (dict(), "DynamicStudy needs a budget of true evaluations: give 'budget'"),
@@ -694,10 +695,10 @@ def _two_valleys(X):
     return {"f1": X[:, 0] ** 2 + np.abs(X[:, 1]), "f2": (X[:, 0] - 0.5) ** 2 + np.abs(X[:, 1])}
 
 
-@pytest.mark.parametrize("share", [1.5, -0.1, "half"])
+@pytest.mark.parametrize("share", [1.5, -0.1, "half", float("nan"), True])
 def test_a_bad_exploit_share_raises_config_error(share):
     space = DesignSpace(("x0", "x1"), (0.0, -1.0), (1.0, 1.0))
-    with pytest.raises(ConfigError, match="'exploit_share' parameter of Infill must be a float"):
+    with pytest.raises(ConfigError, match=r"'exploit_share' parameter of Infill must be a float in \[0, 1\], got "):
         DynamicStudy(_two_valleys, space, ["minimize f1", "minimize f2"], budget=20, vectorized=True, seed=0,
                      exploit_share=share).run()
 

@@ -41,7 +41,7 @@ UNCONSTRAINED_G_KAPPA = 1e6
 
 def _float(name, value, owner):
     if not isinstance(value, (int, float)) or isinstance(value, bool) or not np.isfinite(value) or value < 0:
-        raise ConfigError(f"The '{name}' parameter of {owner} must be a float >= 0, got {value!r}.")
+        raise ConfigError(f"The '{name}' parameter of {owner} must be a finite float >= 0, got {value!r}.")
     return float(value)
 
 
@@ -313,9 +313,9 @@ class Infill(_SurrogateSearch):
         self.lcb_patience_ = _int("lcb_patience", self.lcb_patience, 0, o)
         for key in ("kappa", "min_dist", "g_kappa", "local_sigma", "kappa_decay", "explore_tol"):
             _float(key, getattr(self, key), o)
-        if _float("exploit_share", self.exploit_share, o) > 1:
-            raise ConfigError(f"The 'exploit_share' parameter of {o} must be a float in [0, 1], got "
-                              f"{self.exploit_share!r}.")
+        share = self.exploit_share
+        if isinstance(share, bool) or not isinstance(share, (int, float)) or not 0 <= share <= 1:
+            raise ConfigError(f"The 'exploit_share' parameter of {o} must be a float in [0, 1], got {share!r}.")
         for attr in ("ref_dirs_", "refine_steps_"):
             self.__dict__.pop(attr, None)
         self.explored_ = []
