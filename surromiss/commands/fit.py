@@ -59,8 +59,10 @@ def register(sub):
 # -- reading the samples ------------------------------------------------------------------------
 def _repository_of(folder: Path):
     """The repository root holding sample-set folder ``folder`` (``ROOT/doe/<id>``), or None."""
+    from surromiss.repository.store import is_repository
+
     root = folder.resolve().parent.parent
-    return root if folder.resolve().parent.name == "doe" and (root / "catalog.sqlite").is_file() else None
+    return root if folder.resolve().parent.name == "doe" and is_repository(root) else None
 
 
 def _read_table(path: Path, repo_arg):
@@ -71,10 +73,10 @@ def _read_table(path: Path, repo_arg):
 
     if not path.exists() and "/" not in str(path):
         from surromiss.repository import Repository
-        from surromiss.repository.store import default_root
+        from surromiss.repository.store import existing_root
 
-        root = Path(repo_arg) if repo_arg else default_root()
-        if repo_arg or (root / "catalog.sqlite").is_file():  # an id of --repo, else of the default repository
+        root = existing_root(repo_arg)  # an id of --repo, else of the repository the command runs in
+        if root is not None:
             with Repository(root) as repo:
                 ss = repo.sample_set(str(path))
             return ss.frame(), ss.manifest, root, ss.id

@@ -99,14 +99,14 @@ def run(args) -> int:
     function = mission_function(spec)
     _check_names(function, objectives, constraints)
     if (args.from_doe or args.from_model) and not args.repo:
-        from surromiss.repository.store import default_root
+        from surromiss.repository.store import default_root, existing_root
 
-        if (default_root() / "catalog.sqlite").is_file():  # the repository the command runs in
-            args.repo = str(default_root())
-    for flag, given in (("--from-doe", args.from_doe), ("--from-model", args.from_model)):
-        if given and not args.repo:
+        found = existing_root()  # the repository the command runs in
+        if found is None:
+            flag = "--from-doe" if args.from_doe else "--from-model"
             raise ConfigError(f"{flag} needs --repo: the repository that holds it (there is none in "
                               f"{default_root()})")
+        args.repo = str(found)
     if args.from_doe and args.from_model:
         raise ConfigError("give --from-doe or --from-model, not both (a model starts from its own sample set)")
     if args.ref_point is not None and len(args.ref_point) != len(objectives):

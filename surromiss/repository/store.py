@@ -33,6 +33,19 @@ def default_root() -> Path:
     return Path(env) if env else Path.cwd()
 
 
+def is_repository(root) -> bool:
+    """Whether folder ``root`` holds a repository (its ``catalog.sqlite``)."""
+    return (Path(root) / "catalog.sqlite").is_file()
+
+
+def existing_root(root=None) -> Path | None:
+    """The repository a command reads from: ``root`` when given, else :func:`default_root` if it
+    holds a repository, else None."""
+    if root is not None:
+        return Path(root)
+    return default_root() if is_repository(default_root()) else None
+
+
 def code_version() -> str:
     from surromiss import __version__
 
