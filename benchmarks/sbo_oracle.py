@@ -25,18 +25,16 @@ from __future__ import annotations
 import argparse
 import os
 import sys
-import time
 
 import numpy as np
 
 import surromiss.optimize.base as study_base
-from surromiss.optimize import DynamicStudy
 from surromiss.optimize.models import warp_constraints
 from surromiss.optimize.problems import SurrogateSet
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from bench_sbo import TARGETS, _write, as_function, names  # noqa: E402
-from sbo_problems import hv_ratio, make_problem, pieces_covered  # noqa: E402
+from bench_sbo import TARGETS, _write, run_sbo  # noqa: E402
+from sbo_problems import make_problem  # noqa: E402
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 MODES = ("none", "F", "G", "FG")
@@ -97,23 +95,16 @@ def oracle_surrogates(problem, mode):
 
 
 def run(name, mode, seed, budget=100):
+    """``bench_sbo.run_sbo`` of problem ``name`` with the models' means of ``mode``."""
     bench = make_problem(name)
-    p = bench.problem
-    objectives, constraints = names(p)
     original = study_base.SurrogateSet
-    study_base.SurrogateSet = oracle_surrogates(p, mode) if mode != "none" else original
+    study_base.SurrogateSet = oracle_surrogates(bench.problem, mode) if mode != "none" else original
     try:
-        cpu = time.process_time()
-        study = DynamicStudy(as_function(p), (p.xl, p.xu), objectives, constraints, budget=budget,
-                             vectorized=True, seed=seed)
-        study.run()
-        cpu = time.process_time() - cpu
+        r = run_sbo(bench, seed, budget)
     finally:
         study_base.SurrogateSet = original
-    values = study.archive_.values
-    covered, n_pieces = pieces_covered(bench, values, budget)
-    return {"problem": name, "mode": mode, "seed": seed, "hv_100": hv_ratio(bench, values, budget),
-            "pieces_100": covered, "n_pieces": n_pieces, "cpu_s": cpu}
+    return {"problem": name, "mode": mode, "seed": seed, "hv_100": r["hv_100"], "pieces_100": r["pieces_100"],
+            "n_pieces": r["n_pieces"], "cpu_s": r["cpu_s"]}
 
 
 def main(argv=None):
